@@ -1,0 +1,126 @@
+"""Fourier descriptors (paper eq. 11-12), cyclic shifts, and the best shift between two contours.
+
+Convention: ``a(w) = fft(z)[w] / N``. Starting the contour ``m`` samples later, ``z'(k) = z(k + m)``,
+multiplies ``a(w)`` by ``exp(+2j*pi*w*m/N)`` for the signed frequency ``w``; this holds for
+fractional ``m`` when the contour is read as its band-limited Fourier series.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def frequencies(n: int) -> np.ndarray:
+    """Signed integer frequencies of an ``n``-point DFT, in numpy's order (shape ``(n,)``)."""
+    return np.fft.fftfreq(n, 1.0 / n)
+
+
+def descriptors(z: np.ndarray) -> np.ndarray:
+    """Fourier descriptors of sampled contours, ``fft(z) / N`` along the last axis (eq. 12)."""
+    z = np.asarray(z, dtype=complex)
+    return np.fft.fft(z, axis=-1) / z.shape[-1]
+
+
+def contour(a: np.ndarray, n: int | None = None) -> np.ndarray:
+    """Contour samples from descriptors, the inverse of :func:`descriptors`.
+
+    Parameters
+    ----------
+    a : complex ndarray, shape (..., N)
+    n : int, optional
+        Number of output samples. More than ``N`` evaluates the same Fourier series more densely
+        (zero padding); the Nyquist term is split evenly between ``+N/2`` and ``-N/2``.
+
+    Returns
+    -------
+    complex ndarray, shape (..., n)
+    """
+    a = np.asarray(a, dtype=complex)
+    big_n = a.shape[-1]
+    if n is None or n == big_n:
+        return np.fft.ifft(a, axis=-1) * big_n
+    if n < big_n:
+        raise ValueError("contour(): n must be >= the number of descriptors")
+    padded = np.zeros(a.shape[:-1] + (n,), dtype=complex)
+    half = big_n // 2
+    padded[..., : (big_n + 1) // 2] = a[..., : (big_n + 1) // 2]
+    padded[..., n - half + (big_n % 2 == 0) :] = a[..., (big_n + 1) // 2 + (big_n % 2 == 0) :]
+    if big_n % 2 == 0:
+        padded[..., half] = a[..., half] / 2
+        padded[..., n - half] = a[..., half] / 2
+    return np.fft.ifft(padded, axis=-1) * n
+
+
+def shift(a: np.ndarray, m: np.ndarray | float) -> np.ndarray:
+    """Descriptors of the contour started ``m`` samples later (``z(k) -> z(k + m)``).
+
+    Parameters
+    ----------
+    a : complex ndarray, shape (..., N)
+    m : float or ndarray broadcastable to ``a.shape[:-1]``
+    """
+    a = np.asarray(a, dtype=complex)
+    n = a.shape[-1]
+    phase = 2j * np.pi * frequencies(n) / n
+    return a * np.exp(phase * np.asarray(m, dtype=float)[..., None])
+
+
+def trig_series(p: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """Evaluate ``c(m) = sum_w p(w) exp(2j*pi*w*m/N)`` with signed ``w`` at real ``m``.
+
+    Parameters
+    ----------
+    p : complex ndarray, shape (..., N)
+    m : ndarray, shape (...)
+    """
+    n = p.shape[-1]
+    theta = 2 * np.pi * frequencies(n) / n
+    return np.sum(p * np.exp(1j * theta * m[..., None]), axis=-1)
+
+
+def best_shift(p: np.ndarray, mode: str = "abs", iterations: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """Maximise ``Re c(m)`` or ``|c(m)|`` over real shifts ``m`` (see :func:`trig_series`).
+
+    All integer shifts are scored at once by one inverse FFT; the best is then refined by Newton's
+    method on the trigonometric polynomial, to a fraction of a sample.
+
+    Parameters
+    ----------
+    p : complex ndarray, shape (..., N)
+        Cross-spectrum, e.g. ``conj(a_ref) * a``: then ``Re c(m)`` is ``<a_ref, shift(a, m)>``.
+    mode : {"abs", "real"}
+        ``"abs"`` when a complex scale (rotation and scale) is free, ``"real"`` when it is not.
+    iterations : int
+        Newton steps.
+
+    Returns
+    -------
+    m : ndarray, shape (...)
+        Best shift, in ``[-N/2, N/2)`` before refinement.
+    c : complex ndarray, shape (...)
+        ``c(m)`` at the best shift.
+    """
+    p = np.asarray(p, dtype=complex)
+    n = p.shape[-1]
+    scores = np.fft.ifft(p, axis=-1) * n  # c(m) for integer m = 0..N-1
+    key = np.abs(scores) if mode == "abs" else scores.real
+    m0 = np.argmax(key, axis=-1).astype(float)
+    m0 = np.where(m0 >= n / 2, m0 - n, m0)
+    theta = 2 * np.pi * frequencies(n) / n
+    m = m0.copy()
+    for _ in range(iterations):
+        e = p * np.exp(1j * theta * m[..., None])
+        c = e.sum(-1)
+        c1 = (1j * theta * e).sum(-1)
+        c2 = (-(theta**2) * e).sum(-1)
+        if mode == "abs":
+            g1 = 2 * np.real(np.conj(c) * c1)
+            g2 = 2 * (np.abs(c1) ** 2 + np.real(np.conj(c) * c2))
+        else:
+            g1 = c1.real
+            g2 = c2.real
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(g2 < 0, -g1 / g2, 0.0)
+        step = np.clip(np.nan_to_num(step), -0.5, 0.5)
+        m = np.clip(m + step, m0 - 1.0, m0 + 1.0)
+    return m, trig_series(p, m)

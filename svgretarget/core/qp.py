@@ -1,0 +1,156 @@
+"""Key weights by quadratic programming (paper eq. 6 and 14, constraints of section 2.3).
+
+Each problem is ``min 1/2 w'Gw - a'w`` subject to ``sum(w) = 1``, optionally ``w >= 0``, and at
+most ``J`` non-zero weights. Two solvers give the same answer:
+
+* ``enumerate``: exact. Every admissible support is solved in closed form from its KKT system,
+  batched across problems with numpy, and the best feasible one is kept. With ``w >= 0`` the
+  optimum lies in the relative interior of some face, so enumerating supports of size <= J is exact.
+* ``quadprog``: one ``quadprog.solve_qp`` call per problem and support of size ``J``.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from itertools import combinations
+
+import numpy as np
+
+#: Supports are enumerated exactly while there are at most this many; past it, a greedy choice.
+MAX_SUPPORTS = 4096
+
+
+@lru_cache(maxsize=64)
+def supports(k: int, j: int, nonneg: bool) -> tuple[tuple[int, ...], ...]:
+    """The key subsets a solution may use: all of size ``<= J`` with ``w >= 0``, else size ``J``."""
+    j = min(j, k)
+    sizes = range(1, j + 1) if nonneg else (j,)
+    return tuple(c for size in sizes for c in combinations(range(k), size))
+
+
+def _support_count(k: int, j: int, nonneg: bool) -> int:
+    from math import comb
+
+    j = min(j, k)
+    return sum(comb(k, s) for s in range(1, j + 1)) if nonneg else comb(k, j)
+
+
+def _solve_on_supports(g, a, subsets, nonneg):
+    """Best feasible KKT solution over the given supports; g (B,K,K), a (B,K)."""
+    b, k = a.shape
+    best_w = np.zeros((b, k))
+    best_f = np.full(b, np.inf)
+    by_size: dict[int, list[tuple[int, ...]]] = {}
+    for sub in subsets:
+        by_size.setdefault(len(sub), []).append(sub)
+    for size, subs in by_size.items():
+        idx = np.array(subs)  # (S, size)
+        gs = g[:, idx[:, :, None], idx[:, None, :]]  # (B, S, size, size)
+        as_ = a[:, idx]  # (B, S, size)
+        kkt = np.zeros((b, len(subs), size + 1, size + 1))
+        kkt[..., :size, :size] = gs
+        kkt[..., :size, size] = 1.0
+        kkt[..., size, :size] = 1.0
+        rhs = np.concatenate([as_, np.ones((b, len(subs), 1))], axis=-1)
+        sol = np.linalg.solve(kkt, rhs[..., None])[..., 0]
+        w = sol[..., :size]
+        f = 0.5 * np.einsum("bsi,bsij,bsj->bs", w, gs, w) - np.einsum("bsi,bsi->bs", as_, w)
+        if nonneg:
+            f = np.where(np.all(w >= -1e-12, axis=-1), f, np.inf)
+        pick = np.argmin(f, axis=1)
+        fp = f[np.arange(b), pick]
+        better = fp < best_f
+        if np.any(better):
+            rows = np.nonzero(better)[0]
+            full = np.zeros((rows.size, k))
+            chosen = idx[pick[rows]]
+            np.put_along_axis(full, chosen, w[rows, pick[rows]], axis=1)
+            best_w[rows] = full
+            best_f[rows] = fp[rows]
+    if nonneg:
+        best_w = np.clip(best_w, 0.0, None)
+        best_w /= best_w.sum(axis=1, keepdims=True)
+    return best_w
+
+
+def _quadprog_one(g, a, sub, nonneg):
+    import quadprog
+
+    sub = list(sub)
+    size = len(sub)
+    cons = [np.ones((size, 1))]
+    b = [1.0]
+    if nonneg:
+        cons.append(np.eye(size))
+        b += [0.0] * size
+    c = np.hstack(cons)
+    gs = np.ascontiguousarray(g[np.ix_(sub, sub)])
+    x, f, *_ = quadprog.solve_qp(gs, np.ascontiguousarray(a[sub]), c, np.array(b), meq=1)
+    return x, f
+
+
+def solve_weights(
+    g: np.ndarray,
+    a: np.ndarray,
+    max_keys: int | None = None,
+    nonneg: bool = False,
+    ridge: float = 1e-9,
+    solver: str = "enumerate",
+) -> np.ndarray:
+    """Solve a batch of simplex-constrained least-squares problems.
+
+    Parameters
+    ----------
+    g : ndarray, shape (B, K, K)
+        Symmetric positive semi-definite Gram matrices.
+    a : ndarray, shape (B, K)
+        Linear terms.
+    max_keys : int, optional
+        ``J``, the most non-zero weights (default: all ``K``).
+    nonneg : bool
+        Require ``w >= 0``.
+    ridge : float
+        Added to the diagonal, relative to ``trace(G)/K``, so that ``G`` is positive definite
+        (quadprog needs it; it also fixes ties between identical keys).
+    solver : {"enumerate", "quadprog"}
+
+    Returns
+    -------
+    w : ndarray, shape (B, K)
+        Weights summing to 1.
+    """
+    g = np.asarray(g, dtype=float)
+    a = np.asarray(a, dtype=float)
+    b, k = a.shape
+    j = k if max_keys is None else max(1, min(int(max_keys), k))
+    scale = np.trace(g, axis1=1, axis2=2) / k
+    scale = np.where(scale > 0, scale, 1.0)
+    g = g + (ridge * scale)[:, None, None] * np.eye(k)
+    if _support_count(k, j, nonneg) > MAX_SUPPORTS:
+        # too many supports: solve on all keys, keep the J largest weights, re-solve on them
+        full = solve_weights(g, a, None, nonneg, 0.0, solver)
+        top = np.argsort(-np.abs(full), axis=1)[:, :j]
+        out = np.zeros((b, k))
+        for i in range(b):
+            keep = sorted(top[i])
+            subs = [tuple(keep[c] for c in sub) for sub in supports(j, j, nonneg)]
+            out[i] = _solve_on_supports(g[i : i + 1], a[i : i + 1], subs, nonneg)[0]
+        return out
+    subs = supports(k, j, nonneg)
+    if solver == "enumerate":
+        return _solve_on_supports(g, a, subs, nonneg)
+    if solver != "quadprog":
+        raise ValueError(f"unknown solver {solver!r}")
+    out = np.zeros((b, k))
+    qp_subs = [s for s in subs if len(s) == j]
+    for i in range(b):
+        best = (np.inf, None, None)
+        for sub in qp_subs:
+            x, f = _quadprog_one(g[i], a[i], sub, nonneg)
+            if f < best[0]:
+                best = (f, sub, x)
+        out[i, list(best[1])] = best[2]
+    if nonneg:
+        out = np.clip(out, 0.0, None)
+        out /= out.sum(axis=1, keepdims=True)
+    return out

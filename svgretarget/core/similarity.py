@@ -1,0 +1,137 @@
+"""The rigid part of the motion (paper section 3.1): a similarity ``z -> s*z + t`` per frame.
+
+A similarity is a complex scale ``s`` (rotation ``arg s``, scale ``|s|``) and a translation ``t``.
+Matching contours also needs the start-point shift ``m`` (samples), since a frame may be drawn from
+any point of its outline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .fourier import best_shift, contour, shift
+
+
+@dataclass(frozen=True)
+class SimilarityFit:
+    """Best similarities mapping keys onto frames.
+
+    Attributes
+    ----------
+    scale : complex ndarray, shape (F, K)
+    translation : complex ndarray, shape (F, K)
+    shift : ndarray, shape (F, K)
+        Start-point shift applied to the key before the similarity.
+    residual : ndarray, shape (F, K)
+        Squared descriptor error left, relative to the frame's own energy (0 is a perfect fit).
+    """
+
+    scale: np.ndarray
+    translation: np.ndarray
+    shift: np.ndarray
+    residual: np.ndarray
+
+
+def _energy(a: np.ndarray) -> np.ndarray:
+    return np.sum(np.abs(a[..., 1:]) ** 2, axis=-1)
+
+
+def fourier_similarity(frames: np.ndarray, keys: np.ndarray) -> SimilarityFit:
+    """Least-squares similarity of each key onto each frame, over all start-point shifts.
+
+    Minimises ``||V - s * shift(S, m) - t||^2`` in the Fourier domain, with no point
+    correspondence: for a fixed ``m`` the best ``s`` is closed form, and ``|<shift(S, m), V>|`` is
+    scored for every ``m`` by one FFT, then refined below a sample.
+
+    Parameters
+    ----------
+    frames : complex ndarray, shape (F, N)
+        Frame descriptors.
+    keys : complex ndarray, shape (K, N) or (F, K, N)
+        Key descriptors (the same for every frame, or one set per frame).
+
+    Returns
+    -------
+    SimilarityFit
+    """
+    v = np.asarray(frames, dtype=complex)
+    s_keys = np.asarray(keys, dtype=complex)
+    if s_keys.ndim == 2:
+        s_keys = np.broadcast_to(s_keys, (v.shape[0],) + s_keys.shape)
+    vc = v.copy()
+    vc[:, 0] = 0
+    sc = s_keys.copy()
+    sc[..., 0] = 0
+    # c(m) = sum conj(V) S e^{i theta m} = conj(<shift(S, m), V>)
+    m, c = best_shift(np.conj(vc)[:, None, :] * sc, mode="abs")
+    key_energy = _energy(s_keys)
+    frame_energy = _energy(v)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.conj(c) / key_energy
+        residual = 1.0 - np.abs(c) ** 2 / (key_energy * frame_energy)
+    translation = v[:, None, 0] - scale * s_keys[..., 0]
+    return SimilarityFit(scale, translation, m, np.clip(residual, 0.0, None))
+
+
+def _principal_frame(z: np.ndarray) -> tuple[complex, float, float]:
+    """Bounding-box centre, orientation and half-size of a contour in its principal-axis frame."""
+    c = z.mean()
+    d = z - c
+    cxx = np.mean(d.real**2)
+    cyy = np.mean(d.imag**2)
+    cxy = np.mean(d.real * d.imag)
+    phi = 0.5 * np.arctan2(2 * cxy, cxx - cyy)
+    u = d * np.exp(-1j * phi)
+    if np.sum(u.real**3) < 0:  # the axis has two directions: take the one the shape leans to
+        phi += np.pi
+        u = -u
+    lo = complex(u.real.min(), u.imag.min())
+    hi = complex(u.real.max(), u.imag.max())
+    mid = (lo + hi) / 2
+    half = float(np.max(np.abs(np.concatenate([(u - mid).real, (u - mid).imag]))))
+    return c + mid * np.exp(1j * phi), float(phi), half
+
+
+def bbox_similarity(frames: np.ndarray, keys: np.ndarray, samples: int | None = None) -> SimilarityFit:
+    """The paper's bounding-box similarity (eq. 7-9), then the best start-point shift.
+
+    ``Sim = -T_O1 M1 R M2 T_O2``: move the key's box centre to the origin, scale by
+    ``max1 / max2`` (largest absolute box coordinate of frame and key), rotate by the difference
+    of orientations, and move to the frame's box centre. The paper does not say how the angles
+    ``theta_1, theta_2`` are measured; here each is the principal axis of the contour's second
+    moments, its direction chosen by the sign of the third moment, and the boxes are taken in
+    that axis frame (so the box turns with the shape).
+
+    Parameters
+    ----------
+    frames : complex ndarray, shape (F, N)
+    keys : complex ndarray, shape (K, N)
+    samples : int, optional
+        Number of contour samples used for the boxes (default ``N``).
+    """
+    v = np.asarray(frames, dtype=complex)
+    k = np.asarray(keys, dtype=complex)
+    zv = contour(v, samples)
+    zk = contour(k, samples)
+    fv = [_principal_frame(z) for z in zv]
+    fk = [_principal_frame(z) for z in zk]
+    scale = np.empty((v.shape[0], k.shape[0]), dtype=complex)
+    trans = np.empty_like(scale)
+    for i, (o1, p1, h1) in enumerate(fv):
+        for j, (o2, p2, h2) in enumerate(fk):
+            s = (h1 / h2) * np.exp(1j * (p1 - p2))
+            scale[i, j] = s
+            trans[i, j] = o1 - s * o2
+    moved = scale[..., None] * k[None]
+    moved[..., 0] = 0
+    vc = v.copy()
+    vc[:, 0] = 0
+    # Re <vc, shift(moved, m)>: shift only, the rotation is already fixed by the boxes
+    m, c = best_shift(np.conj(vc)[:, None, :] * moved, mode="real")
+    aligned = shift(moved, m)
+    err = _energy(vc[:, None, :] - aligned)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        residual = err / _energy(v)[:, None]
+    return SimilarityFit(scale, trans, m, residual)

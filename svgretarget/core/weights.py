@@ -1,0 +1,330 @@
+"""The non-rigid part of the motion: key-shape weights on Fourier descriptors (sections 2.3, 3.2).
+
+Three methods:
+
+* ``nearest``: the single key that fits the frame best under a similarity.
+* ``single``: one weight vector fitted on all frequencies at once (eq. 14, as Bregler et al.).
+* ``multiscale``: one weight vector per frequency band, coarse to fine (eq. 15). Each band is
+  regularised toward the weights of the band before it (the first toward the ``single`` fit),
+  because a band of ``+-w`` gives only four real equations for ``K - 1`` free weights.
+
+And two ways to hold the rigid part:
+
+* ``joint`` (default): one similarity for the frame, fitted jointly with the weights by
+  alternation (weights for a fixed similarity, then the similarity of the fixed blend, ...).
+* per key (``joint=False``, the paper's outline): the frame's similarity to each key separately;
+  the blend is then of the keys each posed by its own similarity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .fourier import frequencies, shift
+from .qp import solve_weights
+from .similarity import SimilarityFit, fourier_similarity
+
+
+def default_band_edges(n: int) -> tuple[int, ...]:
+    """Upper ``|w|`` of each band: ``+-1 .. +-4`` alone, then octaves up to ``N/2``."""
+    edges = [1, 2, 3, 4]
+    e = 8
+    while e < n // 2:
+        edges.append(e)
+        e *= 2
+    edges.append(n // 2)
+    return tuple(x for x in edges if x <= n // 2)
+
+
+def band_index(n: int, edges: tuple[int, ...]) -> np.ndarray:
+    """Band of each DFT coefficient (shape ``(n,)``); ``-1`` for the mean ``w = 0``."""
+    w = np.abs(frequencies(n))
+    idx = np.searchsorted(np.asarray(edges), w, side="left")
+    idx = np.minimum(idx, len(edges) - 1)
+    idx[w == 0] = -1
+    return idx
+
+
+@dataclass(frozen=True)
+class WeightOptions:
+    """How weights are fitted; see the module docstring."""
+
+    method: str = "multiscale"  # nearest | single | multiscale
+    max_keys: int | None = None  # J
+    nonneg: bool = False
+    regularize: float = 0.05
+    joint: bool = True
+    iterations: int = 4
+    solver: str = "enumerate"
+    band_edges: tuple[int, ...] | None = None
+    starts: int | None = None  # joint form: how many of the best-fitting keys to start from
+
+
+@dataclass(frozen=True)
+class Fit:
+    """Captured motion of a batch of frames, in arrays.
+
+    Attributes
+    ----------
+    weights : ndarray, shape (F, B, K)
+        Key weights of each frequency band (``B = 1`` for ``nearest`` and ``single``).
+    band_edges : tuple of int, length B
+        Upper ``|w|`` of each band.
+    scale : complex ndarray, shape (F, K)
+        Complex scale of the similarity applied to each key (all equal in the joint form).
+    translation : complex ndarray, shape (F, K)
+    shift : ndarray, shape (F, K)
+        Start-point shift of the source keys (a parametrisation detail: not applied to targets).
+    error : ndarray, shape (F,)
+        Relative squared descriptor error of the fitted source model, ``||V - model||^2/||V||^2``.
+    """
+
+    weights: np.ndarray
+    band_edges: tuple[int, ...]
+    scale: np.ndarray
+    translation: np.ndarray
+    shift: np.ndarray
+    error: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
+    """Per-band normal equations of ``y ~ sum_i w_i x_i`` in real least squares.
+
+    x (K, N) or (F, K, N); y (F, N). Returns G (F, nb, K, K) and a (F, nb, K).
+    """
+    f = y.shape[0]
+    if x.ndim == 2:
+        x = np.broadcast_to(x, (f,) + x.shape)
+    k = x.shape[1]
+    g = np.zeros((f, nb, k, k))
+    a = np.zeros((f, nb, k))
+    for b in range(nb):
+        sel = bidx == b
+        xb = x[..., sel]
+        yb = y[:, sel]
+        g[:, b] = np.einsum("fiw,fjw->fij", np.conj(xb), xb).real
+        a[:, b] = np.einsum("fiw,fw->fi", np.conj(xb), yb).real
+    return g, a
+
+
+def _solve_bands(g, a, opts: WeightOptions, method: str) -> np.ndarray:
+    """Weights (F, B, K) from per-band systems; single collapses the bands into one."""
+    f, nb, k, _ = g.shape
+    kw = dict(max_keys=opts.max_keys, nonneg=opts.nonneg, solver=opts.solver)
+    single = solve_weights(g.sum(1), a.sum(1), **kw)
+    if method == "single":
+        return single[:, None, :]
+    out = np.zeros((f, nb, k))
+    prior = single
+    for b in range(nb):
+        lam = opts.regularize * np.trace(g[:, b], axis1=1, axis2=2) / k
+        gb = g[:, b] + lam[:, None, None] * np.eye(k)
+        ab = a[:, b] + lam[:, None] * prior
+        prior = solve_weights(gb, ab, **kw)
+        out[:, b] = prior
+    return out
+
+
+def blend(keys: np.ndarray, weights: np.ndarray, bidx: np.ndarray, per_frame: bool = False) -> np.ndarray:
+    """Band-wise blend of key descriptors.
+
+    Parameters
+    ----------
+    keys : complex ndarray, shape (K, ..., N), or (F, K, ..., N) with ``per_frame``
+        Key descriptors (extra axes, e.g. parts, are carried along).
+    weights : ndarray, shape (F, B, K)
+    bidx : ndarray, shape (N,)
+        From :func:`band_index`; the mean ``w = 0`` takes the first band's weights.
+
+    Returns
+    -------
+    complex ndarray, shape (F, ..., N)
+    """
+    per_w = weights[:, np.maximum(bidx, 0), :]  # (F, N, K)
+    if per_frame:
+        return np.einsum("fwk,fk...w->f...w", per_w, keys)
+    return np.einsum("fwk,k...w->f...w", per_w, keys)
+
+
+def _rel_error(v, model):
+    vc = v.copy()
+    vc[:, 0] = 0
+    d = vc - model
+    d[:, 0] = 0
+    den = np.sum(np.abs(vc) ** 2, -1)
+    return np.sum(np.abs(d) ** 2, -1) / np.where(den > 0, den, 1.0)
+
+
+def fit_weights(
+    frames: np.ndarray,
+    keys: np.ndarray,
+    similarity: SimilarityFit,
+    opts: WeightOptions = WeightOptions(),
+) -> Fit:
+    """Capture the motion of frames as similarities and key weights.
+
+    Parameters
+    ----------
+    frames : complex ndarray, shape (F, N)
+        Frame descriptors.
+    keys : complex ndarray, shape (K, N)
+        Registered source key descriptors.
+    similarity : SimilarityFit
+        Frame-to-key similarities, shapes (F, K): the starting point (joint form) or the
+        similarities used as they are (per-key form).
+    opts : WeightOptions
+
+    Returns
+    -------
+    Fit
+    """
+    v = np.asarray(frames, dtype=complex)
+    s_keys = np.asarray(keys, dtype=complex)
+    f, n = v.shape
+    k = s_keys.shape[0]
+    edges = tuple(opts.band_edges) if opts.band_edges else default_band_edges(n)
+    edges = tuple(e for e in edges if e < n // 2) + (n // 2,)
+    bidx = band_index(n, edges)
+    method = opts.method
+    if method not in ("nearest", "single", "multiscale"):
+        raise ValueError(f"unknown weight method {method!r}")
+    nb = len(edges) if method == "multiscale" else 1
+    bidx_fit = bidx if method == "multiscale" else np.where(bidx >= 0, 0, -1)
+    rows = np.arange(f)
+
+    if method == "nearest":
+        best = np.argmin(similarity.residual, axis=1)
+        w = np.zeros((f, 1, k))
+        w[rows, 0, best] = 1.0
+        sc = np.repeat(similarity.scale[rows, best][:, None], k, 1)
+        tr = np.repeat(similarity.translation[rows, best][:, None], k, 1)
+        sh = np.repeat(similarity.shift[rows, best][:, None], k, 1)
+        model = sc[:, :1] * shift(s_keys[best], sh[:, 0])
+        return Fit(w, (n // 2,), sc, tr, sh, _rel_error(v, model))
+
+    vc = v.copy()
+    vc[:, 0] = 0
+    kc = s_keys.copy()
+    kc[:, 0] = 0
+
+    if not opts.joint:
+        # the keys are registered to one another, so the frame has one start point for all of
+        # them: take the best-fitting key's shift, keep each key's own rotation and scale
+        best = np.argmin(similarity.residual, axis=1)
+        common = np.repeat(similarity.shift[rows, best][:, None], k, 1)
+        similarity = SimilarityFit(similarity.scale, similarity.translation, common, similarity.residual)
+        posed = similarity.scale[..., None] * shift(kc[None], similarity.shift)  # (F, K, N)
+        g, a = _systems(posed, vc, bidx_fit, nb)
+        w = _solve_bands(g, a, opts, method)
+        model = blend(posed, w, bidx_fit, per_frame=True)
+        model[:, 0] = 0
+        return Fit(w, edges if nb > 1 else (n // 2,), similarity.scale, similarity.translation,
+                   similarity.shift, _rel_error(v, model))
+
+    # Alternation from every key's similarity (a local method: one start can land in the wrong
+    # basin when the keys differ a lot); the start whose fit leaves the least error wins.
+    starts = min(k, opts.starts) if opts.starts else k
+    order = np.argsort(similarity.residual, axis=1)[:, :starts]  # (F, S)
+    s = similarity.scale[rows[:, None], order].ravel()
+    m = similarity.shift[rows[:, None], order].ravel()
+    vr = np.repeat(v, starts, axis=0)
+    vcr = np.repeat(vc, starts, axis=0)
+    for it in range(opts.iterations + 1):
+        u = shift(vcr, -m) / s[:, None]
+        g, a = _systems(kc, u, bidx_fit, nb)
+        w = _solve_bands(g, a, opts, method)
+        if it == opts.iterations:
+            break
+        b = blend(kc, w, bidx_fit)
+        refit = fourier_similarity(vr, b[:, None, :])
+        s = refit.scale[:, 0]
+        m = refit.shift[:, 0]
+    b = blend(s_keys, w, bidx_fit)
+    t = vr[:, 0] - s * b[:, 0]
+    b[:, 0] = 0
+    err = _rel_error(vr, s[:, None] * shift(b, m)).reshape(f, starts)
+    pick = np.argmin(err, axis=1) + starts * rows
+    w, s, t, m = w[pick], s[pick], t[pick], m[pick]
+    return Fit(
+        w,
+        edges if nb > 1 else (n // 2,),
+        np.repeat(s[:, None], k, 1),
+        np.repeat(t[:, None], k, 1),
+        np.repeat(m[:, None], k, 1),
+        err[rows, pick - starts * rows],
+    )
+
+
+def retarget(target_keys: np.ndarray, fit: Fit) -> np.ndarray:
+    """Replay captured motion on registered target keys (paper section 3.3).
+
+    ``out(w) = sum_i W[band(w), i] * s_i * T_i(w)`` for ``w != 0``, and the mean
+    ``sum_i W[0, i] * (s_i * T_i(0) + t_i)``: a target key drawn where its source key is drawn
+    moves exactly as the source moves.
+
+    Parameters
+    ----------
+    target_keys : complex ndarray, shape (K, P, N)
+        Registered descriptors of the target's P contours in each of the K keys.
+    fit : Fit
+
+    Returns
+    -------
+    complex ndarray, shape (F, P, N)
+        Target descriptors per frame.
+    """
+    t_keys = np.asarray(target_keys, dtype=complex)
+    n = t_keys.shape[-1]
+    if n != 2 * fit.band_edges[-1]:
+        raise ValueError(f"target has {n} samples per contour, the motion was captured with {2 * fit.band_edges[-1]}")
+    bidx = band_index(n, fit.band_edges)
+    posed = fit.scale[:, :, None, None] * t_keys[None]  # (F, K, P, N)
+    out = np.einsum("fwk,fkpw->fpw", fit.weights[:, np.maximum(bidx, 0), :], posed)
+    w0 = fit.weights[:, 0, :]
+    out[..., 0] += np.einsum("fk,fk->f", w0, fit.translation)[:, None]
+    return out
+
+
+def reparametrise(dense_frames: list[np.ndarray], model: np.ndarray) -> np.ndarray:
+    """Resample each frame with the arc-length spacing of its fitted model.
+
+    A blend of arc-length-sampled keys is not itself sampled by arc length, so a frame sampled
+    uniformly can never match it exactly (an error floor of a few tenths of a percent). Sampling
+    the frame where the model's samples fall, along its own outline, removes that mismatch.
+
+    Parameters
+    ----------
+    dense_frames : list of F complex ndarrays, shape (M_f,)
+        The frames as dense closed polylines, oriented, starting where their samples start.
+    model : complex ndarray, shape (F, N)
+        Fitted model contours in frame coordinates and frame parametrisation.
+
+    Returns
+    -------
+    complex ndarray, shape (F, N)
+    """
+    from .contour import arc_fraction, resample_at
+
+    frac = arc_fraction(model)
+    return np.stack([resample_at(d, fr) for d, fr in zip(dense_frames, frac)])
+
+
+def model_contours(keys: np.ndarray, fit: Fit) -> np.ndarray:
+    """The fitted source model of each frame, as descriptors in frame coordinates (F, N).
+
+    Parameters
+    ----------
+    keys : complex ndarray, shape (K, N)
+        Registered source key descriptors.
+    fit : Fit
+    """
+    n = keys.shape[-1]
+    bidx = band_index(n, fit.band_edges) if len(fit.band_edges) > 1 else np.where(band_index(n, (n // 2,)) >= 0, 0, -1)
+    kc = keys.copy()
+    kc[:, 0] = 0
+    posed = fit.scale[..., None] * shift(kc[None], fit.shift)
+    model = blend(posed, fit.weights, bidx, per_frame=True)
+    model[:, 0] = np.einsum("fk,fk->f", fit.weights[:, 0], fit.scale * keys[None, :, 0] + fit.translation)
+    return model

@@ -1,0 +1,25 @@
+"""The project's error types: one base, and one kind per place an error can come from."""
+
+
+class SvgRetargetError(Exception):
+    """Base of every error svgretarget raises on purpose; the CLI prints it as one line."""
+
+
+class ConfigError(SvgRetargetError):
+    """A job file or stage option is wrong. ``problems`` lists each ``path: message``."""
+
+    def __init__(self, problems: list[str] | str, source: str | None = None):
+        if isinstance(problems, str):
+            problems = [problems]
+        self.problems = list(problems)
+        self.source = source
+        where = f"{source}: " if source else ""
+        super().__init__(where + "; ".join(self.problems))
+
+
+class InputError(SvgRetargetError):
+    """An input file (SVG, folder, glob) cannot be used; the message names the file and layer."""
+
+
+class StageError(SvgRetargetError):
+    """A stage could not be loaded, is not a valid stage, or failed while running."""
