@@ -1,0 +1,153 @@
+"""Capture stages: the rigid part (``fourier``, ``bbox``) and the weights (``nearest``,
+``single``, ``multiscale``)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from svgretarget.config import option
+from svgretarget.core.fourier import contour, descriptors
+from svgretarget.core.similarity import SimilarityFit, bbox_similarity, fourier_similarity
+from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise
+from svgretarget.pipeline import Job
+
+
+@dataclass(frozen=True)
+class FourierConfig:
+    pass
+
+
+class Fourier:
+    """Least-squares similarity of each key onto each frame over all start points (no matching)."""
+
+    name = "fourier"
+    Config = FourierConfig
+    requires = ("source_desc", "frame_desc")
+    provides = ("similarity",)
+
+    def __init__(self, config: FourierConfig):
+        self.config = config
+
+    def __call__(self, job: Job) -> Job:
+        return dataclasses.replace(job, similarity=fourier_similarity(job.frame_desc, job.source_desc))
+
+
+@dataclass(frozen=True)
+class BBoxConfig:
+    pass
+
+
+class BBox:
+    """The paper's bounding-box similarity (eq. 7-9), in the principal-axis frame."""
+
+    name = "bbox"
+    Config = BBoxConfig
+    requires = ("source_desc", "frame_desc")
+    provides = ("similarity",)
+
+    def __init__(self, config: BBoxConfig):
+        self.config = config
+
+    def __call__(self, job: Job) -> Job:
+        return dataclasses.replace(job, similarity=bbox_similarity(job.frame_desc, job.source_desc))
+
+
+@dataclass(frozen=True)
+class WeightsConfig:
+    J: int | None = option(None, "at most J non-zero weights per band (default: all keys)", min=1)
+    nonneg: bool = option(False, "require every weight >= 0 (no extrapolation past the keys)")
+    joint: bool = option(True, "one similarity per frame fitted jointly with the weights; false: "
+                               "the paper's per-key similarities")
+    iterations: int = option(4, "alternations of weights and similarity (joint form)", min=0)
+    reparametrise: int = option(2, "times the frame is resampled along the fitted blend and refitted "
+                                   "(joint form)", min=0)
+    regularize: float = option(0.05, "pull of each band toward the coarser band's weights", min=0.0)
+    bands: tuple[int, ...] | None = option(None, "upper |frequency| of each band (default 1,2,3,4,8,16,...,N/2)")
+    solver: Literal["enumerate", "quadprog"] = option("enumerate", "exact vectorised enumeration of "
+                                                                  "supports, or quadprog per problem")
+
+
+@dataclass(frozen=True)
+class NearestConfig:
+    pass
+
+
+class _Weights:
+    method = "multiscale"
+    requires = ("source_desc", "frame_desc", "similarity")
+    provides = ("fit", "frame_desc")
+
+    def __init__(self, config):
+        self.config = config
+
+    def options(self) -> WeightOptions:
+        c = self.config
+        return WeightOptions(method=self.method, max_keys=c.J, nonneg=c.nonneg, regularize=c.regularize,
+                             joint=c.joint, iterations=c.iterations, solver=c.solver, band_edges=c.bands)
+
+    def __call__(self, job: Job) -> Job:
+        opts = self.options()
+        keys, frames = job.source_desc, job.frame_desc
+        fit = fit_weights(frames, keys, job.similarity, opts)
+        rounds = getattr(self.config, "reparametrise", 0) if opts.joint and job.frame_dense else 0
+        for _ in range(rounds):
+            model = contour(model_contours(keys, fit))
+            frames = descriptors(reparametrise(list(job.frame_dense), model))
+            start = SimilarityFit(fit.scale, fit.translation, fit.shift, np.zeros(fit.scale.shape))
+            fit = fit_weights(frames, keys, start, dataclasses.replace(opts, starts=1))
+        return dataclasses.replace(job, fit=fit, frame_desc=frames)
+
+
+class Multiscale(_Weights):
+    """One weight vector per frequency band, coarse to fine (eq. 15)."""
+
+    name = "multiscale"
+    Config = WeightsConfig
+    method = "multiscale"
+
+
+class Single(_Weights):
+    """One weight vector from all frequencies (eq. 14, as Bregler et al.)."""
+
+    name = "single"
+    Config = WeightsConfig
+    method = "single"
+
+
+class Nearest(_Weights):
+    """The one key that fits the frame best under a similarity: the simplest baseline."""
+
+    name = "nearest"
+    Config = NearestConfig
+    method = "nearest"
+
+    def options(self) -> WeightOptions:
+        return WeightOptions(method="nearest")
+
+
+@dataclass(frozen=True)
+class RetargetConfig:
+    samples: int | None = option(None, "points per output contour (default: the sampling N); more "
+                                       "evaluates the same Fourier series more densely", min=8)
+
+
+class Retarget:
+    """Apply the captured similarity and band weights to the target keys (section 3.3)."""
+
+    name = "retarget"
+    Config = RetargetConfig
+    requires = ("fit", "target_desc")
+    provides = ("result",)
+
+    def __init__(self, config: RetargetConfig):
+        self.config = config
+
+    def __call__(self, job: Job) -> Job:
+        from svgretarget.core.weights import retarget
+
+        desc = retarget(job.target_desc, job.fit)
+        return dataclasses.replace(job, result=contour(desc, self.config.samples))

@@ -1,0 +1,144 @@
+"""``sample``: contours by arc length; ``register``: descriptors, keys in one parametrisation."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from svgretarget.config import option
+from svgretarget.core.contour import degenerate_reason, orient, resample, signed_area
+from svgretarget.core.fourier import descriptors
+from svgretarget.core.register import register_keys
+from svgretarget.errors import InputError
+from svgretarget.pipeline import Job
+
+
+@dataclass(frozen=True)
+class SampleConfig:
+    samples: int = option(256, "points per contour (N), equally spaced in arc length", min=8)
+
+
+def _where(d) -> str:
+    return f"{d.source}: layer {d.label!r}" if d.source else f"layer {d.label!r}"
+
+
+def _driver(drawing, name: str | None) -> np.ndarray:
+    """The driving outline of a source drawing: the named part's, else the largest closed one."""
+    parts = drawing.parts
+    if name is not None:
+        parts = [p for p in parts if p.label == name]
+        if not parts:
+            labels = ", ".join(p.label for p in drawing.parts)
+            raise InputError(f"{_where(drawing)}: no part {name!r} (source.driver); parts: {labels}")
+    best, area = None, -1.0
+    for p in parts:
+        for z, closed in zip(p.contours, p.closed):
+            if closed or best is None:
+                a = abs(float(signed_area(z)))
+                if (closed and a > area) or best is None:
+                    best, area = (p, z), (a if closed else -1.0)
+    part, z = best
+    why = degenerate_reason(z)
+    if why:
+        raise InputError(f"{_where(drawing)}, part {part.label!r}: cannot use the outline: {why}")
+    return orient(z)
+
+
+def _pair_parts(keys) -> list[list]:
+    """Parts of one character in each key, paired by label when unique and alike, else by order."""
+    first = keys[0].parts
+    labels = [p.label for p in first]
+    out = []
+    for d in keys:
+        own = [p.label for p in d.parts]
+        if len(own) != len(first):
+            raise InputError(f"{_where(d)} has {len(own)} parts, {_where(keys[0])} has {len(first)}: "
+                             "every key needs the same parts")
+        if len(set(labels)) == len(labels) and set(own) == set(labels):
+            by = {p.label: p for p in d.parts}
+            out.append([by[name] for name in labels])
+        else:
+            out.append(list(d.parts))
+    return out
+
+
+def _closed_loop(z: np.ndarray, closed: bool) -> np.ndarray:
+    # an open path is traced out and back so that it closes; output cuts it open again
+    return z if closed else np.concatenate([z, z[-2:0:-1]])
+
+
+class Sample:
+    """Resample the source's driving outline and every target contour into N points."""
+
+    name = "sample"
+    Config = SampleConfig
+    requires = ("source_keys", "target_keys", "frames")
+    provides = ("source_samples", "frame_samples", "frame_dense", "target_samples", "target_layout")
+
+    def __init__(self, config: SampleConfig):
+        self.config = config
+
+    def __call__(self, job: Job) -> Job:
+        n = self.config.samples
+        driver = job.spec.source.driver
+        src = np.stack([resample(_driver(d, driver), n) for d in job.source_keys.layers])
+        dense = []
+        for i, d in enumerate(job.frames):
+            dense.append(_driver(d, driver))
+            job.tick("sample", i + 1, len(job.frames))
+        frames = np.stack([resample(z, n) for z in dense])
+        paired = _pair_parts(job.target_keys.layers)
+        layout = []
+        for j, part in enumerate(paired[0]):
+            for d, parts in zip(job.target_keys.layers, paired):
+                if len(parts[j].contours) != len(part.contours) or parts[j].closed != part.closed:
+                    raise InputError(f"{_where(d)}, part {parts[j].label!r}: has {len(parts[j].contours)} "
+                                     f"subpaths, in {_where(job.target_keys.layers[0])} it has "
+                                     f"{len(part.contours)}: every key needs the same subpaths")
+            layout.append((part.label, part.style, part.closed))
+        tgt = np.empty((len(paired), sum(len(p.contours) for p in paired[0]), n), dtype=complex)
+        for k, (d, parts) in enumerate(zip(job.target_keys.layers, paired)):
+            c = 0
+            for part in parts:
+                for z, closed in zip(part.contours, part.closed):
+                    why = degenerate_reason(z) if closed else (None if np.ptp(np.abs(z - z[0])) > 0 else "zero length")
+                    if why:
+                        raise InputError(f"{_where(d)}, part {part.label!r}: cannot use the outline: {why}")
+                    loop = _closed_loop(orient(z) if closed else z, closed)
+                    tgt[k, c] = resample(loop, n)
+                    c += 1
+        return dataclasses.replace(job, source_samples=src, frame_samples=frames, frame_dense=tuple(dense),
+                                   target_samples=tgt, target_layout=tuple(layout))
+
+
+@dataclass(frozen=True)
+class RegisterConfig:
+    reference: int = option(1, "the key (1-based) the others are aligned to", min=1)
+
+
+class Register:
+    """Fourier descriptors; each character's keys put in one parametrisation by start-point shifts."""
+
+    name = "register"
+    Config = RegisterConfig
+    requires = ("source_samples", "frame_samples", "target_samples", "target_layout")
+    provides = ("source_desc", "frame_desc", "target_desc")
+
+    def __init__(self, config: RegisterConfig):
+        self.config = config
+
+    def __call__(self, job: Job) -> Job:
+        k = job.source_samples.shape[0]
+        ref = self.config.reference - 1
+        if ref >= k:
+            raise InputError(f"register.reference: {ref + 1} is past the last key ({k})")
+        src, _ = register_keys(descriptors(job.source_samples), ref)
+        tgt = descriptors(job.target_samples)
+        closed = [c for _, _, flags in job.target_layout for c in flags]
+        for p, is_closed in enumerate(closed):
+            if is_closed:  # open paths keep their start: it is a real correspondence
+                tgt[:, p], _ = register_keys(tgt[:, p], ref)
+        return dataclasses.replace(job, source_desc=src, frame_desc=descriptors(job.frame_samples),
+                                   target_desc=tgt)

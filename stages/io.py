@@ -1,0 +1,120 @@
+"""Stages at the edges: ``load`` reads the three SVG inputs, ``write`` writes frames and animation."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass
+
+
+from svgretarget.config import option
+from svgretarget.errors import InputError
+from svgretarget.io import svgread
+from svgretarget.io.svgout import OutPart, animation_svg, atomic_write, frame_svg
+from svgretarget.pipeline import Job
+
+
+@dataclass(frozen=True)
+class LoadConfig:
+    include_hidden_layers: bool = option(True, "count layers hidden in Inkscape as poses (elements "
+                                               "hidden inside a layer are always skipped)")
+
+
+def _pair_keys(src: svgread.Document, tgt: svgread.Document) -> svgread.Document:
+    """Target keys in the source keys' order: by label when both label them alike, else by order."""
+    if len(src.layers) != len(tgt.layers):
+        raise InputError(f"key count mismatch: {src.path} has {len(src.layers)} key poses, "
+                         f"{tgt.path} has {len(tgt.layers)}")
+    sl = [d.label for d in src.layers]
+    tl = [d.label for d in tgt.layers]
+    if len(set(sl)) == len(sl) and set(sl) == set(tl) and sl != tl:
+        by = {d.label: d for d in tgt.layers}
+        return dataclasses.replace(tgt, layers=tuple(by[name] for name in sl))
+    return tgt
+
+
+class Load:
+    """Read source keys, source frames (layered file, folder or glob) and target keys."""
+
+    name = "load"
+    Config = LoadConfig
+    requires = ("spec",)
+    provides = ("source_keys", "target_keys", "frames", "page")
+
+    def __init__(self, config: LoadConfig):
+        self.config = config
+
+    def __call__(self, job: Job) -> Job:
+        spec = job.spec
+        hidden = self.config.include_hidden_layers
+        src = svgread.read_layers(spec.source.keys, hidden)
+        tgt = _pair_keys(src, svgread.read_layers(spec.target.keys, hidden))
+        files = svgread.frame_files(spec.source.frames)
+        if files is None:
+            doc = svgread.read_layers(spec.source.frames, hidden)
+            frames, page = doc.layers, doc.page
+        else:
+            frames, pages = [], []
+            for i, f in enumerate(files):
+                d, p = svgread.read_drawing(f)
+                frames.append(d)
+                pages.append(p)
+                job.tick("load", i + 1, len(files))
+            frames, page = tuple(frames), pages[0]
+        return dataclasses.replace(job, source_keys=src, target_keys=tgt, frames=tuple(frames), page=page)
+
+
+@dataclass(frozen=True)
+class WriteConfig:
+    precision: int = option(3, "decimal places of coordinates", min=0, max=12)
+    interpolate: bool = option(False, "tween the animation linearly between frames instead of "
+                                      "holding each for 1/fps s")
+
+
+def output_parts(job: Job, frame: int) -> list[OutPart]:
+    """The target parts of one output frame, open contours cut back open."""
+    parts = []
+    c = 0
+    for label, style, closed in job.target_layout:
+        contours = []
+        for is_closed in closed:
+            z = job.result[frame, c]
+            # open paths were traced out and back: the first half is the path itself
+            contours.append(z if is_closed else z[: z.shape[0] // 2 + 1])
+            c += 1
+        parts.append(OutPart(label, tuple(contours), style))
+    return parts
+
+
+class Write:
+    """Write ``frame-0001.svg`` ... into ``output.frames`` and the animation to ``output.animation``."""
+
+    name = "write"
+    Config = WriteConfig
+    requires = ("result", "page", "target_layout")
+    provides = ("written",)
+
+    def __init__(self, config: WriteConfig):
+        self.config = config
+
+    def __call__(self, job: Job) -> Job:
+        out = job.spec.output
+        prec = self.config.precision
+        written = []
+        count = job.result.shape[0]
+        frames = [output_parts(job, i) for i in range(count)]
+        if out.frames:
+            if os.path.exists(out.frames) and not os.path.isdir(out.frames):
+                raise InputError(f"output.frames: {out.frames} exists and is not a folder")
+            for i, parts in enumerate(frames):
+                path = os.path.join(out.frames, f"frame-{i + 1:04d}.svg")
+                atomic_write(path, frame_svg(job.page, parts, prec))
+                written.append(path)
+                job.tick("write", i + 1, count)
+        if out.animation:
+            fps = out.fps
+            atomic_write(out.animation, animation_svg(job.page, frames, fps, prec, self.config.interpolate))
+            written.append(out.animation)
+        return dataclasses.replace(job, written=tuple(written))
+
+

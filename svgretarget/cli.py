@@ -1,0 +1,155 @@
+"""The ``svgretarget`` command: a few lines over the library per command."""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from typing import List, Optional
+
+import typer
+
+from . import __version__
+from .errors import SvgRetargetError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Capture the motion of a cartoon character drawn as SVG and replay it on another.")
+
+_state = {"debug": False}
+
+
+def _version(value: bool):
+    if value:
+        typer.echo(f"svgretarget {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    debug: bool = typer.Option(False, "--debug", help="Show the full traceback on errors."),
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version."),
+):
+    _state["debug"] = debug
+
+
+def _fail(exc: BaseException) -> None:
+    if _state["debug"]:
+        raise exc
+    lines = exc.problems if getattr(exc, "problems", None) and len(exc.problems) > 1 else [str(exc)]
+    src = getattr(exc, "source", None)
+    for line in lines:
+        prefix = f"{src}: " if src and len(lines) > 1 else ""
+        typer.echo(f"error: {prefix}{line}", err=True)
+    raise typer.Exit(1)
+
+
+class _Progress:
+    """A one-line progress bar on stderr, shown only once a run has taken more than a second."""
+
+    def __init__(self, quiet: bool):
+        self.quiet = quiet
+        self.start = time.perf_counter()
+        self.shown = False
+
+    def __call__(self, stage: str, done: int, total: int) -> None:
+        if self.quiet or time.perf_counter() - self.start < 1.0:
+            return
+        width = 30
+        fill = int(width * done / max(total, 1))
+        sys.stderr.write(f"\r{stage:>8} [{'#' * fill}{'.' * (width - fill)}] {done}/{total}")
+        sys.stderr.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            sys.stderr.write("\n")
+
+
+def _run(spec, quiet: bool) -> None:
+    from .pipeline import run
+
+    bar = _Progress(quiet)
+    try:
+        job = run(spec, progress=bar)
+    finally:
+        bar.close()
+    if not quiet:
+        frames = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))
+        extra = [p for p in job.written if not os.path.basename(p).startswith("frame-")]
+        where = f" to {job.spec.output.frames}" if frames else ""
+        typer.echo(f"wrote {frames} frames{where}" + "".join(f", {p}" for p in extra))
+
+
+@app.command("run")
+def run_cmd(
+    job_file: str = typer.Argument(..., metavar="JOB.yaml", help="The job file."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+):
+    """Run a YAML job: capture the source motion and write the retargeted target."""
+    from .config import load_job
+
+    try:
+        _run(load_job(job_file), quiet)
+    except SvgRetargetError as exc:
+        _fail(exc)
+
+
+@app.command()
+def retarget(
+    source_keys: str = typer.Argument(..., help="SVG with the source key poses as layers."),
+    target_keys: str = typer.Argument(..., help="SVG with the target in the same poses."),
+    frames: str = typer.Argument(..., help="Source frames: layered SVG, folder or glob."),
+    out: str = typer.Option(..., "--out", "-o", help="Folder for the frames."),
+    animation: Optional[str] = typer.Option(None, "--animation", help="Also write one animated SVG."),
+    fps: float = typer.Option(12.0, "--fps", help="Frames per second of the animation."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+):
+    """Retarget with the default pipeline, without a job file."""
+    from .config import parse_job
+
+    data = {"source": {"keys": source_keys, "frames": frames}, "target": {"keys": target_keys},
+            "output": {"frames": out, "animation": animation, "fps": fps}}
+    try:
+        _run(parse_job(data, os.getcwd(), "command line"), quiet)
+    except SvgRetargetError as exc:
+        _fail(exc)
+
+
+@app.command()
+def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml")):
+    """Check a job file without running it."""
+    from .config import load_job
+
+    try:
+        spec = load_job(job_file)
+    except SvgRetargetError as exc:
+        _fail(exc)
+    typer.echo(f"{job_file}: ok ({len(spec.pipeline)} stages: {', '.join(s.use for s in spec.pipeline)})")
+
+
+@app.command()
+def stages():
+    """List the installed stages, their options with defaults, and the package of each."""
+    from .config import describe
+    from .pipeline import StageRegistry
+
+    reg = StageRegistry.installed()
+    for name in reg.names():
+        try:
+            cls = reg.get(name)
+        except SvgRetargetError as exc:
+            typer.echo(f"{name}  (broken: {exc})")
+            continue
+        doc = (cls.__doc__ or "").strip().splitlines()
+        typer.echo(f"{name}  [{reg.origin(name)}]  {doc[0] if doc else ''}")
+        for opt, tp, default, help_ in describe(cls.Config):
+            typer.echo(f"    {opt}: {tp} = {default!r}  {help_}")
+
+
+def entry() -> None:
+    """Console entry point: usage errors exit 2, job and input errors 1."""
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    entry()

@@ -1,0 +1,310 @@
+"""The job schema: typed, frozen dataclasses, and validation whose errors carry YAML paths.
+
+Every problem is collected (not just the first) and reported as ``path: message``, for example
+``pipeline[3].with.J: expected an integer >= 1, got 'two'``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import os
+import types
+import typing
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from .errors import ConfigError
+
+
+def option(default: Any, help: str = "", *, min: float | None = None, max: float | None = None):
+    """A config field with a default, a one-line help text and optional numeric bounds."""
+    kw = {"default_factory": lambda: default} if isinstance(default, (list, dict)) else {"default": default}
+    return field(metadata={"help": help, "min": min, "max": max}, **kw)
+
+
+def required(help: str = ""):
+    return field(metadata={"help": help, "min": None, "max": None, "required": True})
+
+
+def _type_name(tp) -> str:
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if tp is int:
+        return "an integer"
+    if tp is float:
+        return "a number"
+    if tp is bool:
+        return "true or false"
+    if tp is str:
+        return "a string"
+    if origin is Literal:
+        return "one of " + ", ".join(repr(a) for a in args)
+    if origin in (typing.Union, types.UnionType):
+        names = [_type_name(a) for a in args if a is not type(None)]
+        return " or ".join(names) + (" or null" if type(None) in args else "")
+    if origin is tuple:
+        plural = {int: "integers", float: "numbers", str: "strings", bool: "booleans"}
+        return f"a list of {plural.get(args[0], 'values')}"
+    return getattr(tp, "__name__", str(tp))
+
+
+def _bounds(meta) -> str:
+    lo, hi = meta.get("min"), meta.get("max")
+    if lo is not None and hi is not None:
+        return f" from {lo} to {hi}"
+    if lo is not None:
+        return f" >= {lo}"
+    if hi is not None:
+        return f" <= {hi}"
+    return ""
+
+
+def _coerce(value, tp, meta, path: str, errors: list[str]):
+    """Check ``value`` against the annotation ``tp``; return it converted, or record an error."""
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    bad = object()
+
+    def fail():
+        errors.append(f"{path}: expected {_type_name(tp)}{_bounds(meta)}, got {value!r}")
+        return bad
+
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        for a in args:
+            if a is type(None):
+                continue
+            trial: list[str] = []
+            out = _coerce(value, a, meta, path, trial)
+            if not trial:
+                return out
+        return fail()
+    if origin is Literal:
+        return value if value in args else fail()
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            return fail()
+        out = []
+        for i, item in enumerate(value):
+            out.append(_coerce(item, args[0], meta, f"{path}[{i}]", errors))
+        return tuple(out)
+    if tp is bool:
+        return value if isinstance(value, bool) else fail()
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            return fail()
+    elif tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return fail()
+        value = float(value)
+    elif tp is str:
+        if not isinstance(value, str):
+            return fail()
+        return value
+    lo, hi = meta.get("min"), meta.get("max")
+    if (lo is not None and value < lo) or (hi is not None and value > hi):
+        return fail()
+    return value
+
+
+def build(cls, data, path: str, errors: list[str]):
+    """Build the frozen dataclass ``cls`` from a mapping, appending every problem to ``errors``."""
+    where = path or "the job"
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        errors.append(f"{where}: expected a mapping of options, got {data!r}")
+        return None
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    kwargs = {}
+    for key, value in data.items():
+        sub = f"{path}.{key}" if path else str(key)
+        if key not in fields:
+            close = difflib.get_close_matches(str(key), list(fields), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            allowed = ", ".join(fields) or "none"
+            errors.append(f"{sub}: unknown key{hint}; allowed: {allowed}")
+            continue
+        f = fields[key]
+        tp = hints[key]
+        if dataclasses.is_dataclass(tp):
+            kwargs[key] = build(tp, value, sub, errors)
+        else:
+            kwargs[key] = _coerce(value, tp, f.metadata, sub, errors)
+    for name, f in fields.items():
+        if name not in kwargs and f.metadata.get("required"):
+            errors.append(f"{path + '.' if path else ''}{name}: required key is missing")
+        if name not in kwargs and dataclasses.is_dataclass(hints[name]) and f.default is dataclasses.MISSING \
+                and f.default_factory is dataclasses.MISSING:
+            kwargs[name] = build(hints[name], {}, f"{path}.{name}" if path else name, errors)
+    if any(v is None and not _optional(hints[k]) for k, v in kwargs.items()):
+        return None
+    try:
+        return cls(**kwargs)
+    except TypeError:
+        return None
+
+
+def _optional(tp) -> bool:
+    return type(None) in typing.get_args(tp)
+
+
+def describe(cls) -> list[tuple[str, str, Any, str]]:
+    """``(name, type, default, help)`` of each option of a config dataclass."""
+    hints = typing.get_type_hints(cls)
+    rows = []
+    for f in dataclasses.fields(cls):
+        default = f.default if f.default is not dataclasses.MISSING else (
+            f.default_factory() if f.default_factory is not dataclasses.MISSING else None)
+        rows.append((f.name, _type_name(hints[f.name]) + _bounds(f.metadata), default, f.metadata.get("help", "")))
+    return rows
+
+
+@dataclass(frozen=True)
+class SourceSpec:
+    keys: str = required("SVG whose layers (or top-level groups) are the source key poses")
+    frames: str = required("SVG with one layer per frame, a folder of SVG files, or a glob")
+    driver: str | None = option(None, "label or id of the source part that drives the capture "
+                                      "(default: the largest closed outline)")
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    keys: str = required("SVG with the target character in the same key poses")
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    frames: str | None = option(None, "folder for frame-0001.svg, frame-0002.svg, ...")
+    animation: str | None = option(None, "file for one animated SVG")
+    fps: float = option(12.0, "frames per second of the animation", min=0.001)
+
+
+@dataclass(frozen=True)
+class StageSpec:
+    """One pipeline step: the stage's name or ``module:Class``, and its validated config."""
+
+    use: str
+    config: Any
+
+
+@dataclass(frozen=True)
+class JobSpec:
+    """A validated job. Paths are absolute (relative ones resolved against the YAML's folder)."""
+
+    source: SourceSpec
+    target: TargetSpec
+    output: OutputSpec
+    pipeline: tuple
+    base_dir: str = "."
+
+
+@dataclass(frozen=True)
+class _Top:
+    source: SourceSpec = required("the source character")
+    target: TargetSpec = required("the target character")
+    output: OutputSpec = option(None, "where results go")
+    pipeline: tuple[Any, ...] | None = option(None, "ordered stages; left out, the default pipeline")
+
+
+DEFAULT_PIPELINE = ("load", "sample", "register", "fourier", "multiscale", "retarget", "write")
+
+
+def _abs(base: str, p: str | None) -> str | None:
+    if p is None:
+        return None
+    p = os.path.expanduser(p)
+    return p if os.path.isabs(p) else os.path.normpath(os.path.join(base, p))
+
+
+def parse_job(data, base_dir: str = ".", source: str | None = None, registry=None) -> JobSpec:
+    """Validate a job mapping (as loaded from YAML) into a :class:`JobSpec`.
+
+    Raises
+    ------
+    ConfigError
+        With every problem found, each with the path of its key.
+    """
+    from .pipeline import StageRegistry
+
+    registry = registry or StageRegistry.installed()
+    errors: list[str] = []
+    if not isinstance(data, dict):
+        raise ConfigError([f"the job: expected a mapping with source, target, output, got {data!r}"], source)
+    raw_pipeline = data.get("pipeline")
+    top = dict(data)
+    top.pop("pipeline", None)
+    top_fields = {"source", "target", "output"}
+    for key in list(top):
+        if key not in top_fields:
+            close = difflib.get_close_matches(str(key), sorted(top_fields | {"pipeline"}), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            errors.append(f"{key}: unknown key{hint}; allowed: source, target, output, pipeline")
+            top.pop(key)
+    src = build(SourceSpec, top.get("source"), "source", errors) if "source" in top else None
+    if "source" not in top:
+        errors.append("source: required key is missing")
+    tgt = build(TargetSpec, top.get("target"), "target", errors) if "target" in top else None
+    if "target" not in top:
+        errors.append("target: required key is missing")
+    out = build(OutputSpec, top.get("output") or {}, "output", errors)
+    if out is not None and out.frames is None and out.animation is None:
+        errors.append("output: nothing to write: give output.frames, output.animation or both")
+    steps = []
+    items = DEFAULT_PIPELINE if raw_pipeline is None else raw_pipeline
+    if not isinstance(items, (list, tuple)) or not items:
+        errors.append(f"pipeline: expected a non-empty list of stages, got {raw_pipeline!r}")
+        items = ()
+    for i, item in enumerate(items):
+        path = f"pipeline[{i}]"
+        if isinstance(item, str):
+            item = {"use": item}
+        if not isinstance(item, dict) or "use" not in item:
+            errors.append(f"{path}: expected a stage name or a mapping with 'use' (and optional 'with'), got {item!r}")
+            continue
+        extra = set(item) - {"use", "with"}
+        if extra:
+            errors.append(f"{path}.{sorted(extra)[0]}: unknown key; allowed: use, with")
+        try:
+            stage_cls = registry.get(str(item["use"]))
+        except Exception as exc:  # StageError: message lists what is installed
+            errors.append(f"{path}.use: {exc}")
+            continue
+        cfg = build(stage_cls.Config, item.get("with") or {}, f"{path}.with", errors)
+        steps.append(StageSpec(str(item["use"]), cfg))
+    if errors:
+        raise ConfigError(errors, source)
+    base = os.path.abspath(base_dir)
+    src = dataclasses.replace(src, keys=_abs(base, src.keys), frames=_abs(base, src.frames))
+    tgt = dataclasses.replace(tgt, keys=_abs(base, tgt.keys))
+    out = dataclasses.replace(out, frames=_abs(base, out.frames), animation=_abs(base, out.animation))
+    job = JobSpec(src, tgt, out, tuple(steps), base)
+    from .pipeline import check_order
+
+    check_order(job, registry, source)
+    return job
+
+
+def load_job(path: str, registry=None) -> JobSpec:
+    """Read and validate a YAML job file."""
+    import yaml
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise ConfigError(["no such file"], path) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError([f"cannot read: {exc}"], path) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "?"
+        raise ConfigError([f"YAML syntax error at {where}: {exc.problem}"], path) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError([f"YAML error: {exc}"], path) from None
+    return parse_job(data, os.path.dirname(os.path.abspath(path)), path, registry)

@@ -1,0 +1,117 @@
+"""Writing retargeted frames and the animated SVG (SMIL ``<animate attributeName="d">``)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from .svgread import Page
+
+
+@dataclass(frozen=True)
+class OutPart:
+    """One output path: its contours (closed polygons) and its style pairs."""
+
+    label: str
+    contours: tuple  # complex ndarrays, each (N,)
+    style: tuple = ()
+
+
+def _num(v: float, precision: int) -> str:
+    s = f"{v:.{precision}f}"
+    if "." in s:
+        s = s.rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
+
+
+def path_data(contours, precision: int = 3) -> str:
+    """Path data of closed polygons, one subpath each: ``M x,y x,y ... Z`` (implicit lineto).
+
+    Every polygon of N points gives the same command structure, so any two outputs of the same
+    part interpolate in an ``<animate attributeName="d">`` (SVG 1.1 section 19.2.9).
+    """
+    out = []
+    for z in contours:
+        xs = [_num(v, precision) for v in np.real(z)]
+        ys = [_num(v, precision) for v in np.imag(z)]
+        out.append("M" + " ".join(f"{x},{y}" for x, y in zip(xs, ys)) + "Z")
+    return "".join(out)
+
+
+def atomic_write(path: str, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename, so no reader sees half."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".svgretarget-", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _drawing(page: Page):
+    import svgwrite
+
+    kw = {}
+    if page.width is not None and page.height is not None:
+        kw["size"] = (page.width, page.height)
+    dwg = svgwrite.Drawing(profile="full", debug=False, **kw)
+    if page.viewbox:
+        dwg.attribs["viewBox"] = page.viewbox
+    return dwg
+
+
+def _styled(el, style):
+    for k, v in style:
+        el.attribs[k] = v
+    return el
+
+
+def frame_svg(page: Page, parts: list[OutPart], precision: int = 3) -> str:
+    """The SVG text of one retargeted frame."""
+    dwg = _drawing(page)
+    for p in parts:
+        el = dwg.path(d=path_data(p.contours, precision), id=p.label)
+        dwg.add(_styled(el, p.style))
+    return dwg.tostring() + "\n"
+
+
+def animation_svg(page: Page, frames: list[list[OutPart]], fps: float, precision: int = 3,
+                  interpolate: bool = False) -> str:
+    """One looping SVG animation: one path per target part, one ``d`` keyframe per frame.
+
+    Parameters
+    ----------
+    frames : list over frames of lists over parts
+        Every frame has the same parts with the same contour sizes.
+    fps : float
+        Frames per second; the animation lasts ``len(frames) / fps`` seconds.
+    interpolate : bool
+        Tween linearly between frames instead of showing each for ``1/fps`` s (``discrete``).
+    """
+    dwg = _drawing(page)
+    count = len(frames)
+    dur = f"{_num(count / fps, 6)}s"
+    if interpolate:
+        times = ";".join(_num(i / count, 6) for i in range(count)) + ";1"
+    else:
+        times = ";".join(_num(i / count, 6) for i in range(count))
+    for j, first in enumerate(frames[0]):
+        values = [path_data(fr[j].contours, precision) for fr in frames]
+        if interpolate:
+            values.append(values[0])
+        el = _styled(dwg.path(d=values[0], id=first.label), first.style)
+        anim = dwg.animate(attributeName="d", dur=dur, repeatCount="indefinite")
+        anim.attribs["values"] = ";".join(values)
+        anim.attribs["keyTimes"] = times
+        anim.attribs["calcMode"] = "linear" if interpolate else "discrete"
+        el.add(anim)
+        dwg.add(el)
+    return dwg.tostring() + "\n"

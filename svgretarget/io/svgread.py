@@ -1,0 +1,256 @@
+"""Reading SVG drawings: layers, groups, transforms, ``<use>``, basic shapes and styles.
+
+Geometry comes out in the root element's user space (every element transform applied; the
+viewBox, which only maps user space to the viewport, is kept aside and copied to outputs).
+XML is parsed with defusedxml, which refuses entity declarations and external entities.
+"""
+
+from __future__ import annotations
+
+import glob as globmod
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from .geometry import apply, parse_transform, path_to_polylines, shape_to_d
+
+SVG_NS = "http://www.w3.org/2000/svg"
+INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+XLINK_NS = "http://www.w3.org/1999/xlink"
+
+#: Presentation properties kept on parts; all but ``opacity`` inherit (SVG 1.1 appendix N).
+STYLE_PROPS = ("fill", "fill-opacity", "fill-rule", "stroke", "stroke-width", "stroke-opacity",
+               "stroke-linecap", "stroke-linejoin", "opacity")
+_NOT_INHERITED = {"opacity", "display"}
+_SKIP = {"defs", "clipPath", "mask", "symbol", "marker", "pattern", "metadata", "title", "desc",
+         "style", "script", "linearGradient", "radialGradient", "filter", "text", "image"}
+_SHAPES = {"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"}
+
+
+@dataclass(frozen=True)
+class Part:
+    """One drawn element: its subpaths as dense polylines in root user space, and its style.
+
+    Attributes
+    ----------
+    label : str
+        ``inkscape:label``, else ``id``, else ``part-<n>`` (1-based document order).
+    contours : tuple of complex ndarray, each shape (M,)
+    closed : tuple of bool
+    style : tuple of (property, value) pairs, resolved with inheritance
+    """
+
+    label: str
+    contours: tuple
+    closed: tuple
+    style: tuple = ()
+
+
+@dataclass(frozen=True)
+class Drawing:
+    """One key pose or one frame: its label and parts in document (z) order."""
+
+    label: str
+    parts: tuple
+    source: str = ""
+
+
+@dataclass(frozen=True)
+class Page:
+    """What an output frame copies from the source frames' root element."""
+
+    width: str | None = None
+    height: str | None = None
+    viewbox: str | None = None
+
+
+@dataclass(frozen=True)
+class Document:
+    path: str
+    page: Page
+    layers: tuple = field(default_factory=tuple)
+
+
+def _local(tag: str) -> str:
+    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
+
+
+def _parse_style(el) -> dict[str, str]:
+    props = {}
+    for name in STYLE_PROPS + ("display", "visibility"):
+        v = el.get(name)
+        if v is not None:
+            props[name] = v.strip()
+    for decl in (el.get("style") or "").split(";"):
+        if ":" in decl:
+            k, v = decl.split(":", 1)
+            k = k.strip()
+            if k in STYLE_PROPS or k in ("display", "visibility"):
+                props[k] = v.strip()
+    return props
+
+
+def _parse_xml(path: str):
+    import defusedxml.ElementTree as ET
+    from defusedxml import DefusedXmlException
+
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read()
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a folder, expected an SVG file") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+    if not data.strip():
+        raise InputError(f"{path}: the file is empty")
+    try:
+        root = ET.fromstring(data, forbid_dtd=False, forbid_entities=True, forbid_external=True)
+    except DefusedXmlException as exc:
+        raise InputError(f"{path}: refused unsafe XML ({type(exc).__name__}): entities are not allowed") from None
+    except ET.ParseError as exc:
+        line, col = getattr(exc, "position", (0, 0))
+        raise InputError(f"{path}:{line}:{col}: malformed XML: {exc.msg if hasattr(exc, 'msg') else exc}") from None
+    if _local(root.tag) != "svg":
+        raise InputError(f"{path}: not an SVG file (root element is <{_local(root.tag)}>)")
+    return root
+
+
+class _Reader:
+    def __init__(self, path: str, root, include_hidden: bool):
+        self.path = path
+        self.root = root
+        self.include_hidden = include_hidden
+        self.ids = {el.get("id"): el for el in root.iter() if el.get("id")}
+
+    def label(self, el, default: str) -> str:
+        return el.get(f"{{{INKSCAPE_NS}}}label") or el.get("id") or default
+
+    def hidden(self, props: dict) -> bool:
+        return props.get("display") == "none" or props.get("visibility") in ("hidden", "collapse")
+
+    def collect(self, el, matrix, style, where: str, out: list, depth: int = 0) -> None:
+        """Append the parts under ``el`` (its own transform not yet applied) in document order."""
+        if depth > 64:
+            raise InputError(f"{self.path}: {where}: elements nested too deep (a <use> cycle?)")
+        tag = _local(el.tag)
+        if tag in _SKIP:
+            return
+        props = _parse_style(el)
+        if self.hidden(props) and not (self.include_hidden and depth == 0):
+            return
+        try:
+            m = matrix @ parse_transform(el.get("transform"))
+        except ValueError as exc:
+            raise InputError(f"{self.path}: {where}: {exc}") from None
+        merged = {k: v for k, v in style.items() if k not in _NOT_INHERITED}
+        op = float(style.get("opacity", "1") or 1) * float(props.get("opacity", "1") or 1)
+        merged.update(props)
+        merged["opacity"] = repr(op) if op != 1 else "1"
+        if tag == "use":
+            ref = el.get(f"{{{XLINK_NS}}}href") or el.get("href") or ""
+            target = self.ids.get(ref.lstrip("#"))
+            if target is None:
+                raise InputError(f"{self.path}: {where}: <use> points to missing element {ref!r}")
+            x = float(el.get("x", "0") or 0)
+            y = float(el.get("y", "0") or 0)
+            m = m @ np.array([[1, 0, x], [0, 1, y], [0, 0, 1.0]])
+            sub = target
+            if _local(target.tag) == "symbol":
+                for child in target:
+                    self.collect(child, m, merged, where, out, depth + 1)
+                return
+            self.collect(sub, m, merged, where, out, depth + 1)
+            return
+        if tag in _SHAPES:
+            d = el.get("d") if tag == "path" else shape_to_d(tag, el.get)
+            if not d:
+                return
+            label = self.label(el, f"part-{len(out) + 1}")
+            polylines = path_to_polylines(d)
+            contours, closed = [], []
+            for z, is_closed in polylines:
+                z = apply(m, z)
+                if not np.all(np.isfinite(z)):
+                    raise InputError(f"{self.path}: {where}, part {label!r}: NaN or infinite coordinates")
+                contours.append(z)
+                closed.append(is_closed and tag not in ("line", "polyline"))
+            if contours:
+                style_items = tuple((k, merged[k]) for k in STYLE_PROPS if k in merged)
+                out.append(Part(label, tuple(contours), tuple(closed), style_items))
+            return
+        for child in el:
+            self.collect(child, m, merged, where, out, depth + 1)
+
+
+def _is_layer(el) -> bool:
+    return _local(el.tag) == "g" and el.get(f"{{{INKSCAPE_NS}}}groupmode") == "layer"
+
+
+def _page(root) -> Page:
+    return Page(root.get("width"), root.get("height"), root.get("viewBox"))
+
+
+def read_layers(path: str, include_hidden_layers: bool = True) -> Document:
+    """Read an SVG whose layers (or, without layers, top-level groups) are key poses or frames.
+
+    Parameters
+    ----------
+    path : str
+    include_hidden_layers : bool
+        Layers hidden in Inkscape are still poses (Inkscape shows one layer at a time); hidden
+        elements inside a layer are always skipped.
+
+    Returns
+    -------
+    Document
+        ``layers`` in document order, each a :class:`Drawing` with at least one part.
+    """
+    root = _parse_xml(path)
+    reader = _Reader(path, root, include_hidden_layers)
+    groups = [el for el in root if _is_layer(el)]
+    if not groups:
+        groups = [el for el in root if _local(el.tag) == "g"]
+    if not groups:
+        raise InputError(f"{path}: no layers or top-level groups: expected one per pose")
+    layers = []
+    base = parse_transform(root.get("transform")) if root.get("transform") else np.eye(3)
+    for i, g in enumerate(groups, start=1):
+        label = reader.label(g, f"layer-{i}")
+        parts: list[Part] = []
+        reader.collect(g, base, {}, f"layer {label!r}", parts)
+        if not parts:
+            raise InputError(f"{path}: layer {label!r} has no drawable paths")
+        layers.append(Drawing(label, tuple(parts), path))
+    return Document(path, _page(root), tuple(layers))
+
+
+def read_drawing(path: str) -> tuple[Drawing, Page]:
+    """Read a whole SVG file as one drawing (one frame), labelled by its file name."""
+    root = _parse_xml(path)
+    reader = _Reader(path, root, False)
+    parts: list[Part] = []
+    label = os.path.splitext(os.path.basename(path))[0]
+    for child in root:
+        reader.collect(child, np.eye(3), {}, f"file {os.path.basename(path)!r}", parts)
+    if not parts:
+        raise InputError(f"{path}: no drawable paths")
+    return Drawing(label, tuple(parts), path), _page(root)
+
+
+def frame_files(spec: str) -> list[str] | None:
+    """The frame files of a folder or glob, in name order; ``None`` for a single SVG file."""
+    if os.path.isdir(spec):
+        files = sorted(os.path.join(spec, f) for f in os.listdir(spec) if f.lower().endswith(".svg"))
+        if not files:
+            raise InputError(f"{spec}: folder has no .svg files")
+        return files
+    if any(ch in spec for ch in "*?["):
+        files = sorted(f for f in globmod.glob(spec) if os.path.isfile(f))
+        if not files:
+            raise InputError(f"{spec}: no files match this pattern")
+        return files
+    return None

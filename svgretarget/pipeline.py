@@ -1,0 +1,197 @@
+"""The stage protocol, stage discovery and the runner.
+
+A stage is a class with
+
+* ``name`` (str) and ``Config`` (a frozen dataclass of its options, all with defaults);
+* ``requires`` and ``provides``: names of :class:`Job` fields it reads and fills;
+* ``__init__(self, config)`` and ``__call__(self, job) -> Job``, returning a new job
+  (``dataclasses.replace``), never ``None``.
+
+Stages are found through the entry-point group ``svgretarget.stages`` (the built-in ones too) or
+named ``package.module:Class`` in a job. Each is checked when it is loaded, not when it first runs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+import time
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any, Callable, ClassVar, Protocol, runtime_checkable
+
+from .errors import ConfigError, StageError, SvgRetargetError
+
+GROUP = "svgretarget.stages"
+
+
+@dataclass(frozen=True)
+class Job:
+    """Everything a run knows, passed from stage to stage. Arrays are numpy; see each stage."""
+
+    spec: Any
+    source_keys: Any = None  # svgretarget.io.svgread.Document
+    target_keys: Any = None  # Document
+    frames: tuple = ()  # Drawing per frame
+    page: Any = None  # Page of the source frames
+    source_samples: Any = None  # complex (K, N): the driving contour of each source key
+    frame_samples: Any = None  # complex (F, N)
+    frame_dense: tuple = ()  # dense oriented polylines of the driving contour per frame
+    target_samples: Any = None  # complex (K, P, N): every target contour in each key
+    target_layout: tuple = ()  # ((label, style, n_contours), ...) per target part
+    source_desc: Any = None  # registered source key descriptors (K, N)
+    frame_desc: Any = None  # frame descriptors (F, N)
+    target_desc: Any = None  # registered target key descriptors (K, P, N)
+    similarity: Any = None  # svgretarget.core.similarity.SimilarityFit
+    fit: Any = None  # svgretarget.core.weights.Fit
+    result: Any = None  # complex (F, P, M): retargeted target contours
+    written: tuple = ()  # paths written
+    log: tuple = ()  # (stage, seconds) per stage run
+    progress: Callable | None = field(default=None, compare=False, repr=False)
+
+    def tick(self, stage: str, done: int, total: int) -> None:
+        """Report progress (for a progress bar), if anyone listens."""
+        if self.progress is not None:
+            self.progress(stage, done, total)
+
+
+@runtime_checkable
+class Stage(Protocol):
+    name: ClassVar[str]
+    Config: ClassVar[type]
+    requires: ClassVar[tuple[str, ...]]
+    provides: ClassVar[tuple[str, ...]]
+
+    def __call__(self, job: Job) -> Job: ...
+
+
+_JOB_FIELDS = {f.name for f in dataclasses.fields(Job)}
+
+
+def validate_stage(cls, where: str) -> type:
+    """Check that ``cls`` is a usable stage; raise :class:`StageError` naming what is wrong."""
+    if not inspect.isclass(cls):
+        raise StageError(f"{where}: expected a stage class, got {cls!r}")
+    problems = []
+    if not isinstance(getattr(cls, "name", None), str):
+        problems.append("a 'name' string")
+    cfg = getattr(cls, "Config", None)
+    if not (inspect.isclass(cfg) and dataclasses.is_dataclass(cfg)):
+        problems.append("a 'Config' dataclass")
+    elif not cfg.__dataclass_params__.frozen:
+        problems.append("a frozen 'Config' (@dataclass(frozen=True))")
+    else:
+        for f in dataclasses.fields(cfg):
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                problems.append(f"a default for Config option {f.name!r}")
+    for attr in ("requires", "provides"):
+        val = getattr(cls, attr, None)
+        if not isinstance(val, tuple) or not all(isinstance(v, str) for v in val):
+            problems.append(f"'{attr}' as a tuple of Job field names")
+        else:
+            unknown = [v for v in val if v not in _JOB_FIELDS]
+            if unknown:
+                problems.append(f"'{attr}' naming Job fields (unknown: {', '.join(unknown)})")
+    if not callable(getattr(cls, "__call__", None)):
+        problems.append("a __call__(self, job) method")
+    else:
+        try:
+            params = list(inspect.signature(cls.__call__).parameters)
+        except (TypeError, ValueError):
+            params = []
+        if len(params) != 2:
+            problems.append("__call__(self, job) with exactly one argument")
+    if problems:
+        raise StageError(f"{where}: not a valid stage: it needs " + "; ".join(problems))
+    return cls
+
+
+class StageRegistry:
+    """Stages by name: the installed entry points, plus ``module:Class`` paths on demand."""
+
+    def __init__(self, entries: dict[str, Any]):
+        self._entries = dict(entries)  # name -> EntryPoint or class
+        self._loaded: dict[str, type] = {}
+
+    @classmethod
+    def installed(cls) -> "StageRegistry":
+        eps = metadata.entry_points(group=GROUP)
+        return cls({ep.name: ep for ep in sorted(eps, key=lambda e: e.name)})
+
+    def names(self) -> list[str]:
+        return sorted(self._entries)
+
+    def origin(self, name: str) -> str:
+        """The distribution (package) a stage comes from."""
+        ep = self._entries.get(name)
+        dist = getattr(ep, "dist", None)
+        if dist is not None:
+            return f"{dist.name} {dist.version}"
+        return "(module path)" if ":" in name else "(registered in code)"
+
+    def get(self, name: str) -> type:
+        if name in self._loaded:
+            return self._loaded[name]
+        if name in self._entries:
+            ep = self._entries[name]
+            where = f"stage {name!r} (entry point {getattr(ep, 'value', ep)!r})"
+            try:
+                obj = ep.load() if hasattr(ep, "load") else ep
+            except Exception as exc:
+                raise StageError(f"{where}: cannot be loaded: {type(exc).__name__}: {exc}") from None
+        elif ":" in name:
+            module, _, attr = name.partition(":")
+            where = f"stage {name!r}"
+            try:
+                obj = getattr(importlib.import_module(module), attr)
+            except ModuleNotFoundError as exc:
+                raise StageError(f"{where}: no module named {exc.name!r}") from None
+            except AttributeError:
+                raise StageError(f"{where}: module {module!r} has no {attr!r}") from None
+            except Exception as exc:
+                raise StageError(f"{where}: importing {module!r} failed: {type(exc).__name__}: {exc}") from None
+        else:
+            import difflib
+
+            close = difflib.get_close_matches(name, self.names(), n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            raise StageError(f"unknown stage {name!r}; {hint}installed: {', '.join(self.names())} "
+                             "(or give package.module:Class)")
+        self._loaded[name] = validate_stage(obj, where)
+        return self._loaded[name]
+
+
+def check_order(spec, registry: StageRegistry, source: str | None = None) -> None:
+    """Each stage's ``requires`` must be provided by a stage before it."""
+    have = {"spec", "progress", "log"}
+    errors = []
+    for i, step in enumerate(spec.pipeline):
+        cls = registry.get(step.use)
+        missing = [r for r in cls.requires if r not in have]
+        if missing:
+            errors.append(f"pipeline[{i}].use: stage {step.use!r} needs {', '.join(missing)}, "
+                          "which no stage before it provides")
+        have.update(cls.provides)
+    if errors:
+        raise ConfigError(errors, source)
+
+
+def run(spec, registry: StageRegistry | None = None, progress: Callable | None = None) -> Job:
+    """Run a validated job's pipeline and return the final :class:`Job`."""
+    registry = registry or StageRegistry.installed()
+    job = Job(spec=spec, progress=progress)
+    for step in spec.pipeline:
+        cls = registry.get(step.use)
+        stage = cls(step.config)
+        t0 = time.perf_counter()
+        try:
+            out = stage(job)
+        except SvgRetargetError:
+            raise
+        except Exception as exc:
+            raise StageError(f"stage {step.use!r} failed: {type(exc).__name__}: {exc}") from exc
+        if not isinstance(out, Job):
+            raise StageError(f"stage {step.use!r} returned {type(out).__name__}, expected a Job")
+        job = dataclasses.replace(out, log=out.log + ((cls.name, time.perf_counter() - t0),))
+    return job
