@@ -18,7 +18,8 @@ from svgretarget.pipeline import Job
 
 @dataclass(frozen=True)
 class FourierConfig:
-    pass
+    candidates: int = option(3, "rival start points kept per key (the best peaks over all shifts); "
+                                "the joint weight fit starts from each and keeps the best", min=1)
 
 
 class Fourier:
@@ -33,7 +34,8 @@ class Fourier:
         self.config = config
 
     def __call__(self, job: Job) -> Job:
-        return dataclasses.replace(job, similarity=fourier_similarity(job.frame_desc, job.source_desc))
+        return dataclasses.replace(job, similarity=fourier_similarity(job.frame_desc, job.source_desc,
+                                                                             self.config.candidates))
 
 
 @dataclass(frozen=True)

@@ -179,9 +179,13 @@ def check_order(spec, registry: StageRegistry, source: str | None = None) -> Non
 
 def run(spec, registry: StageRegistry | None = None, progress: Callable | None = None) -> Job:
     """Run a validated job's pipeline and return the final :class:`Job`."""
+    return run_from(Job(spec=spec, progress=progress), registry)
+
+
+def run_from(job: Job, registry: StageRegistry | None = None) -> Job:
+    """Run ``job.spec.pipeline`` on a job whose earlier fields may already be filled."""
     registry = registry or StageRegistry.installed()
-    job = Job(spec=spec, progress=progress)
-    for step in spec.pipeline:
+    for step in job.spec.pipeline:
         cls = registry.get(step.use)
         stage = cls(step.config)
         t0 = time.perf_counter()

@@ -92,3 +92,54 @@ def layered_svg(layers: list[tuple[str, list[str]]], width: float = 400, height:
             body.append(f'    <path id="{label}-{name}" inkscape:label="{name}" style="{st}" d="{d}"/>\n')
         body.append("  </g>\n")
     return head + "".join(body) + "</svg>\n"
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A ground-truth case: keys, frames and the true retargeted outlines."""
+
+    source_keys: list
+    target_keys: list  # K lists of P outlines
+    frames: list  # Frame per frame (outline drawn as constructed)
+    truths: list  # per frame, list of P true target outlines
+
+
+def blob_scenario(keys: int = 3, frames: int = 12, seed: int = 0, parts: int = 1,
+                  deformation: float = 0.12) -> Scenario:
+    """Smooth blob-like characters: source and target keys, random blends and similarities.
+
+    Keys are one base outline with a few harmonics changed by up to ``deformation``, so that the
+    keys of one character look like poses of it; weights are drawn from a Dirichlet distribution,
+    rotations from +-180 degrees, scales from 0.5 to 2.
+    """
+    rng = np.random.default_rng(seed)
+
+    def character(base_size, count):
+        base = [(k, rng.uniform(0.02, 0.08), rng.uniform(0, 2 * np.pi)) for k in (2, 3, 4)]
+        out = []
+        for _ in range(keys):
+            h = [(k, a + rng.uniform(-deformation, deformation) / k, p + rng.uniform(-0.5, 0.5))
+                 for k, a, p in base]
+            out.append(blob(h, size=base_size, aspect=rng.uniform(0.8, 1.25)))
+        return out
+
+    src = character(1.0, keys)
+    tgt_parts = [character(1.0 if p == 0 else 0.25, keys) for p in range(parts)]
+    offsets = [0] + [complex(*rng.uniform(-0.5, 0.5, 2)) for _ in range(parts - 1)]
+    tgt = [[tgt_parts[p][k] + offsets[p] for p in range(parts)] for k in range(keys)]
+    out_frames, truths = [], []
+    for _ in range(frames):
+        w = rng.dirichlet(np.ones(keys))
+        s = rng.uniform(0.5, 2.0) * np.exp(1j * rng.uniform(-np.pi, np.pi))
+        t = complex(*rng.uniform(-5, 5, 2))
+        out_frames.append(make_frame(src, w, s, t))
+        truths.append([make_frame([tk[p] for tk in tgt], w, s, t).outline for p in range(parts)])
+    return Scenario(src, tgt, out_frames, truths)
+
+
+def scenario_error(result: np.ndarray, truths: list) -> np.ndarray:
+    """Chamfer error (% of the true bounding-box diagonal) per frame; ``result`` is (F, P, M)."""
+    from .core.metrics import chamfer_percent
+
+    return np.array([chamfer_percent(np.concatenate(list(r)), np.concatenate(t))
+                     for r, t in zip(result, truths)])

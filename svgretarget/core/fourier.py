@@ -96,18 +96,53 @@ def best_shift(p: np.ndarray, mode: str = "abs", iterations: int = 5) -> tuple[n
     Returns
     -------
     m : ndarray, shape (...)
-        Best shift, in ``[-N/2, N/2)`` before refinement.
+        Best shift, in ``[-N/2 - 1, N/2 + 1)``.
     c : complex ndarray, shape (...)
         ``c(m)`` at the best shift.
+    """
+    m, c = shift_candidates(p, 1, mode, iterations)
+    return m[..., 0], c[..., 0]
+
+
+def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: int = 5):
+    """The ``count`` best local maxima of ``|c(m)|`` (or ``Re c(m)``), each refined.
+
+    Several candidates matter where the score has rival peaks: a nearly symmetric outline fits a
+    frame almost as well turned half way round.
+
+    Returns
+    -------
+    m, c : ndarrays, shape (..., count)
+        Best first. Where there are fewer peaks, the best is repeated.
     """
     p = np.asarray(p, dtype=complex)
     n = p.shape[-1]
     scores = np.fft.ifft(p, axis=-1) * n  # c(m) for integer m = 0..N-1
     key = np.abs(scores) if mode == "abs" else scores.real
-    m0 = np.argmax(key, axis=-1).astype(float)
+    if count == 1:
+        m0 = np.argmax(key, axis=-1)[..., None].astype(float)
+    else:
+        peak = (key >= np.roll(key, 1, -1)) & (key >= np.roll(key, -1, -1))
+        ranked = np.argsort(-np.where(peak, key, -np.inf), axis=-1)[..., :count]
+        valid = np.take_along_axis(peak, ranked, -1)
+        ranked = np.where(valid, ranked, ranked[..., :1])
+        m0 = ranked.astype(float)
     m0 = np.where(m0 >= n / 2, m0 - n, m0)
+    m = refine_shift(p[..., None, :], m0, mode, iterations)
+    return m, trig_series(p[..., None, :], m)
+
+
+def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: int = 5) -> np.ndarray:
+    """Newton's method on ``Re c(m)`` or ``|c(m)|^2`` from ``m0``, staying within one sample.
+
+    Parameters
+    ----------
+    p : complex ndarray, shape (..., N)
+    m0 : ndarray, shape (...)
+    """
+    n = p.shape[-1]
     theta = 2 * np.pi * frequencies(n) / n
-    m = m0.copy()
+    m = np.asarray(m0, dtype=float).copy()
     for _ in range(iterations):
         e = p * np.exp(1j * theta * m[..., None])
         c = e.sum(-1)
@@ -123,4 +158,4 @@ def best_shift(p: np.ndarray, mode: str = "abs", iterations: int = 5) -> tuple[n
             step = np.where(g2 < 0, -g1 / g2, 0.0)
         step = np.clip(np.nan_to_num(step), -0.5, 0.5)
         m = np.clip(m + step, m0 - 1.0, m0 + 1.0)
-    return m, trig_series(p, m)
+    return m

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fourier import best_shift, contour, shift
+from .fourier import best_shift, contour, shift, shift_candidates
 
 
 @dataclass(frozen=True)
@@ -32,13 +32,22 @@ class SimilarityFit:
     translation: np.ndarray
     shift: np.ndarray
     residual: np.ndarray
+    candidates: int = 1  # rival fits per key, key-major: column k * candidates + c
+
+    def best_per_key(self) -> "SimilarityFit":
+        """The best candidate of each key, shapes (F, K)."""
+        if self.candidates == 1:
+            return self
+        c = self.candidates
+        return SimilarityFit(self.scale[:, ::c], self.translation[:, ::c], self.shift[:, ::c],
+                             self.residual[:, ::c])
 
 
 def _energy(a: np.ndarray) -> np.ndarray:
     return np.sum(np.abs(a[..., 1:]) ** 2, axis=-1)
 
 
-def fourier_similarity(frames: np.ndarray, keys: np.ndarray) -> SimilarityFit:
+def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1) -> SimilarityFit:
     """Least-squares similarity of each key onto each frame, over all start-point shifts.
 
     Minimises ``||V - s * shift(S, m) - t||^2`` in the Fourier domain, with no point
@@ -51,6 +60,10 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray) -> SimilarityFit:
         Frame descriptors.
     keys : complex ndarray, shape (K, N) or (F, K, N)
         Key descriptors (the same for every frame, or one set per frame).
+
+    candidates : int
+        Keep this many rival start points per key (the best local maxima over the shift); the
+        result then has shapes (F, K * candidates), key-major.
 
     Returns
     -------
@@ -65,14 +78,17 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray) -> SimilarityFit:
     sc = s_keys.copy()
     sc[..., 0] = 0
     # c(m) = sum conj(V) S e^{i theta m} = conj(<shift(S, m), V>)
-    m, c = best_shift(np.conj(vc)[:, None, :] * sc, mode="abs")
+    m, c = shift_candidates(np.conj(vc)[:, None, :] * sc, candidates, mode="abs")  # (F, K, C)
+    f, k = m.shape[:2]
+    m, c = m.reshape(f, -1), c.reshape(f, -1)
+    s_keys = np.repeat(s_keys, candidates, axis=1)
     key_energy = _energy(s_keys)
     frame_energy = _energy(v)[:, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.conj(c) / key_energy
         residual = 1.0 - np.abs(c) ** 2 / (key_energy * frame_energy)
     translation = v[:, None, 0] - scale * s_keys[..., 0]
-    return SimilarityFit(scale, translation, m, np.clip(residual, 0.0, None))
+    return SimilarityFit(scale, translation, m, np.clip(residual, 0.0, None), candidates)
 
 
 def _principal_frame(z: np.ndarray) -> tuple[complex, float, float]:

@@ -18,6 +18,7 @@ And two ways to hold the rigid part:
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -59,7 +60,7 @@ class WeightOptions:
     iterations: int = 4
     solver: str = "enumerate"
     band_edges: tuple[int, ...] | None = None
-    starts: int | None = None  # joint form: how many of the best-fitting keys to start from
+    starts: int | None = None  # joint form: how many of the best-fitting starts to keep
 
 
 @dataclass(frozen=True)
@@ -194,6 +195,8 @@ def fit_weights(
     bidx_fit = bidx if method == "multiscale" else np.where(bidx >= 0, 0, -1)
     rows = np.arange(f)
 
+    if method == "nearest" or not opts.joint:
+        similarity = similarity.best_per_key()
     if method == "nearest":
         best = np.argmin(similarity.residual, axis=1)
         w = np.zeros((f, 1, k))
@@ -223,9 +226,17 @@ def fit_weights(
         return Fit(w, edges if nb > 1 else (n // 2,), similarity.scale, similarity.translation,
                    similarity.shift, _rel_error(v, model))
 
+    if method == "multiscale" and (similarity.scale.shape[1] > 1 and opts.starts != 1):
+        # choose the rigid motion with the stiffer single-band model: per-band freedom can make a
+        # wrongly turned start look as good as the right one
+        rigid = fit_weights(frames, keys, similarity, dataclasses.replace(opts, method="single"))
+        similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.shift, np.zeros((f, k)))
+        opts = dataclasses.replace(opts, starts=1)
+
     # Alternation from every key's similarity (a local method: one start can land in the wrong
     # basin when the keys differ a lot); the start whose fit leaves the least error wins.
-    starts = min(k, opts.starts) if opts.starts else k
+    n_starts = similarity.scale.shape[1]
+    starts = min(n_starts, opts.starts) if opts.starts else n_starts
     order = np.argsort(similarity.residual, axis=1)[:, :starts]  # (F, S)
     s = similarity.scale[rows[:, None], order].ravel()
     m = similarity.shift[rows[:, None], order].ravel()
