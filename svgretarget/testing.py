@@ -141,5 +141,5 @@ def scenario_error(result: np.ndarray, truths: list) -> np.ndarray:
     """Chamfer error (% of the true bounding-box diagonal) per frame; ``result`` is (F, P, M)."""
     from .core.metrics import chamfer_percent
 
-    return np.array([chamfer_percent(np.concatenate(list(r)), np.concatenate(t))
+    return np.array([chamfer_percent(list(r), list(t))
                      for r, t in zip(result, truths)])

@@ -6,20 +6,36 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
-def _xy(z: np.ndarray) -> np.ndarray:
+def _xy(z) -> np.ndarray:
+    if isinstance(z, (list, tuple)):
+        z = np.concatenate([np.asarray(c, dtype=complex).ravel() for c in z])
     z = np.asarray(z, dtype=complex).ravel()
     return np.column_stack([z.real, z.imag])
 
 
-def chamfer(a: np.ndarray, b: np.ndarray) -> float:
+def densify(contours, samples: int = 4096):
+    """Each closed outline resampled to ``samples`` points along its edges (list in, list out)."""
+    from .contour import resample
+
+    if not isinstance(contours, (list, tuple)):
+        contours = [contours]
+    return [resample(np.asarray(c, dtype=complex), samples) for c in contours]
+
+
+def chamfer(a, b, samples: int = 4096) -> float:
     """Symmetric chamfer distance: the mean of nearest-point distances both ways.
+
+    Both sides are first resampled densely along their edges, so that the spacing of the given
+    vertices does not count as error.
 
     Parameters
     ----------
-    a, b : complex ndarray, shape (M,) and (L,)
-        Densely sampled outlines (all of a shape's contours may be concatenated).
+    a, b : complex ndarray (M,), or list of them
+        Closed outlines (a list holds all contours of one shape).
+    samples : int
+        Points per contour after resampling.
     """
-    pa, pb = _xy(a), _xy(b)
+    pa, pb = _xy(densify(a, samples)), _xy(densify(b, samples))
     da, _ = cKDTree(pb).query(pa)
     db, _ = cKDTree(pa).query(pb)
     return 0.5 * (float(da.mean()) + float(db.mean()))
@@ -31,6 +47,6 @@ def bbox_diagonal(z: np.ndarray) -> float:
     return float(np.hypot(*(p.max(0) - p.min(0))))
 
 
-def chamfer_percent(result: np.ndarray, truth: np.ndarray) -> float:
+def chamfer_percent(result, truth, samples: int = 4096) -> float:
     """:func:`chamfer` as a percentage of the true shape's bounding-box diagonal."""
-    return 100.0 * chamfer(result, truth) / bbox_diagonal(truth)
+    return 100.0 * chamfer(result, truth, samples) / bbox_diagonal(truth)

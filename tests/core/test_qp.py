@@ -1,0 +1,53 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from svgretarget.core.qp import solve_weights
+
+
+def _problem(seed, k, b=6):
+    rng = np.random.default_rng(seed)
+    a_mat = rng.normal(size=(b, 12, k))
+    y = rng.normal(size=(b, 12))
+    g = np.einsum("bri,brj->bij", a_mat, a_mat)
+    a = np.einsum("bri,br->bi", a_mat, y)
+    return g, a
+
+
+def _objective(g, a, w):
+    return 0.5 * np.einsum("bi,bij,bj->b", w, g, w) - np.einsum("bi,bi->b", a, w)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), k=st.integers(2, 6), j=st.integers(1, 6), nonneg=st.booleans())
+def test_enumeration_equals_quadprog(seed, k, j, nonneg):
+    g, a = _problem(seed, k)
+    w1 = solve_weights(g, a, j, nonneg, solver="enumerate")
+    w2 = solve_weights(g, a, j, nonneg, solver="quadprog")
+    assert np.allclose(w1.sum(1), 1.0)
+    assert np.all((np.abs(w1) > 1e-9).sum(1) <= min(j, k))
+    if nonneg:
+        assert np.all(w1 >= 0)
+    # same optimum (the argmin may differ only where two supports tie)
+    assert np.allclose(_objective(g, a, w1), _objective(g, a, w2), rtol=1e-6, atol=1e-8)
+
+
+def test_recovers_exact_weights():
+    rng = np.random.default_rng(1)
+    keys = rng.normal(size=(40, 4))
+    w_true = np.array([0.5, 0.2, 0.0, 0.3])
+    y = keys @ w_true
+    g = (keys.T @ keys)[None]
+    a = (keys.T @ y)[None]
+    for solver in ("enumerate", "quadprog"):
+        w = solve_weights(g, a, solver=solver)
+        assert np.allclose(w[0], w_true, atol=1e-6)
+        w = solve_weights(g, a, max_keys=3, nonneg=True, solver=solver)
+        assert np.allclose(w[0], w_true, atol=1e-6)
+
+
+def test_unknown_solver():
+    g, a = _problem(0, 3)
+    with pytest.raises(ValueError):
+        solve_weights(g, a, solver="nope")

@@ -1,0 +1,65 @@
+"""Ground truth by construction: frames are known blends of known keys under known similarities."""
+
+import numpy as np
+import pytest
+
+from svgretarget.api import capture_retarget
+from svgretarget.core.weights import WeightOptions, band_index, default_band_edges
+from svgretarget.testing import blob_scenario, redraw, scenario_error
+
+
+def test_band_edges_cover_every_frequency_once():
+    edges = default_band_edges(256)
+    assert edges[:4] == (1, 2, 3, 4) and edges[-1] == 128
+    idx = band_index(256, edges)
+    assert idx[0] == -1
+    assert set(idx[1:]) == set(range(len(edges)))
+    assert idx[1] == idx[-1] == 0  # +1 and -1 share the coarsest band
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("keys", [3, 5])
+def test_capture_recovers_weights_and_similarity(seed, keys):
+    sc = blob_scenario(keys=keys, frames=10, seed=seed)
+    rng = np.random.default_rng(seed)
+    frames = [redraw(f.outline, int(rng.integers(0, 4096)), bool(rng.integers(0, 2))) for f in sc.frames]
+    job = capture_retarget(sc.source_keys, frames, sc.target_keys)
+    fit = job.fit
+    true_s = np.array([f.scale for f in sc.frames])
+    true_w = np.array([f.weights for f in sc.frames])
+    assert np.max(np.abs(fit.scale[:, 0] / true_s - 1)) < 0.01
+    coarse = fit.weights[:, 0]
+    assert np.max(np.abs(coarse - true_w)) < 0.08
+    err = scenario_error(job.result, sc.truths)
+    assert err.mean() < 0.3 and err.max() < 0.6
+
+
+@pytest.mark.parametrize("method", ["single", "multiscale"])
+def test_default_beats_nearest_on_blends(method):
+    sc = blob_scenario(keys=3, frames=10, seed=3)
+    frames = [f.outline for f in sc.frames]
+    near = capture_retarget(sc.source_keys, frames, sc.target_keys,
+                            stages=("sample", "register", "fourier", "nearest", "retarget"))
+    ours = capture_retarget(sc.source_keys, frames, sc.target_keys,
+                            stages=("sample", "register", "fourier", method, "retarget"))
+    assert scenario_error(ours.result, sc.truths).mean() < 0.5 * scenario_error(near.result, sc.truths).mean()
+
+
+def test_identity_retarget_reproduces_the_source_frames():
+    # target = source: the output must be the frames themselves
+    sc = blob_scenario(keys=3, frames=6, seed=4)
+    frames = [f.outline for f in sc.frames]
+    job = capture_retarget(sc.source_keys, frames, sc.source_keys)
+    err = scenario_error(job.result, [[f] for f in frames])
+    assert err.max() < 0.1
+
+
+def test_per_key_form_and_constraints_run():
+    sc = blob_scenario(keys=4, frames=5, seed=5)
+    frames = [f.outline for f in sc.frames]
+    job = capture_retarget(sc.source_keys, frames, sc.target_keys,
+                           options={"multiscale": {"joint": False, "J": 2, "nonneg": True}})
+    w = job.fit.weights
+    assert np.allclose(w.sum(-1), 1)
+    assert np.all(w >= 0) and np.all((w > 0).sum(-1) <= 2)
+    assert WeightOptions().method == "multiscale"
