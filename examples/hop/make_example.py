@@ -34,7 +34,8 @@ TGT_EYE = [
 ]
 
 
-def frames(count: int = 24):
+def motion(count: int = 24):
+    """Per frame: (weights, scale, translation, start sample, reversed)."""
     rng = np.random.default_rng(7)
     out = []
     for i in range(count):
@@ -48,10 +49,21 @@ def frames(count: int = 24):
         pivot = 200 + 200j
         scale = np.exp(1j * lean)
         shift = (-120 + 240 * phase) + 1j * height
-        f = make_frame(SRC, w, scale, pivot - scale * pivot + shift)
-        start = int(rng.integers(0, len(f.outline)))
-        out.append(redraw(f.outline, start=start, reverse=bool(i % 3 == 1)))
+        start = int(rng.integers(0, len(SRC[0])))
+        out.append((w, scale, pivot - scale * pivot + shift, start, bool(i % 3 == 1)))
     return out
+
+
+def frames(count: int = 24):
+    """The source outline of each frame, drawn from its own start point and direction."""
+    return [redraw(make_frame(SRC, w, s, t).outline, start=start, reverse=rev)
+            for w, s, t, start, rev in motion(count)]
+
+
+def truth(count: int = 24):
+    """The true target of each frame: [body, eye] under the same blend and similarity."""
+    return [[make_frame(TGT_BODY, w, s, t).outline, make_frame(TGT_EYE, w, s, t).outline]
+            for w, s, t, _, _ in motion(count)]
 
 
 def main() -> None:

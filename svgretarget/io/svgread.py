@@ -149,7 +149,10 @@ class _Reader:
         merged = {k: v for k, v in style.items() if k not in _NOT_INHERITED}
         op = float(style.get("opacity", "1") or 1) * float(props.get("opacity", "1") or 1)
         merged.update(props)
-        merged["opacity"] = repr(op) if op != 1 else "1"
+        if op != 1:
+            merged["opacity"] = repr(op)
+        else:
+            merged.pop("opacity", None)
         if tag == "use":
             ref = el.get(f"{{{XLINK_NS}}}href") or el.get("href") or ""
             target = self.ids.get(ref.lstrip("#"))

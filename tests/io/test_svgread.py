@@ -1,0 +1,100 @@
+"""Reader cases, each checked against geometry computed by hand."""
+
+import os
+
+import numpy as np
+import pytest
+
+from svgretarget.core.contour import signed_area
+from svgretarget.errors import InputError
+from svgretarget.io.geometry import parse_transform, path_to_polylines
+from svgretarget.io.svgread import frame_files, read_drawing, read_layers
+
+FIX = os.path.join(os.path.dirname(__file__), "fixtures")
+
+
+def _bbox(z):
+    return (z.real.min(), z.imag.min(), z.real.max(), z.imag.max())
+
+
+def test_nested_transforms_and_hidden_layers():
+    doc = read_layers(os.path.join(FIX, "transforms.svg"))
+    assert [d.label for d in doc.layers] == ["A", "B"]
+    assert doc.page.viewbox == "0 0 200 200" and doc.page.width == "100"
+    # rect 10x5 rotated 90 deg: x in [-5, 0], y in [0, 10]; scale 2; translate (10, 20)
+    z = doc.layers[0].parts[0].contours[0]
+    assert np.allclose(_bbox(z), (0, 20, 10, 40))
+    # a hidden layer is still a pose; hidden elements inside it are not drawn
+    b = doc.layers[1]
+    assert [p.label for p in b.parts] == ["p"]
+    assert np.allclose(_bbox(b.parts[0].contours[0]), (5, 5, 15, 15))
+
+
+def test_use_shapes_styles_holes_and_open_paths():
+    d, page = read_drawing(os.path.join(FIX, "use_shapes.svg"))
+    parts = d.parts
+    assert len(parts) == 5
+    dot, ell, tri, holed, line = parts
+    assert np.allclose(_bbox(dot.contours[0]), (8, 18, 12, 22), atol=1e-6)
+    assert dict(dot.style)["fill"] == "red" and dict(dot.style)["opacity"] == "0.5"
+    assert dict(ell.style)["fill"] == "green" and dict(ell.style)["stroke"] == "blue"
+    assert np.isclose(abs(signed_area(ell.contours[0])), np.pi * 8, rtol=1e-3)
+    assert np.isclose(abs(signed_area(tri.contours[0])), 6.0)
+    assert len(holed.contours) == 2 and all(holed.closed)
+    # semicircle bulging to y < 0 (sweep 1 from (0,0) to (10,0) in y-down space) on a 10x10 box
+    assert np.isclose(_bbox(holed.contours[0])[1], -5, atol=1e-3)
+    assert line.closed == (False,)
+
+
+def test_arc_and_relative_commands():
+    (z, closed), = path_to_polylines("m 10,10 a 5,5 0 1 0 10,0 a 5,5 0 1 0 -10,0 z")
+    assert closed
+    assert np.allclose(np.abs(z - (15 + 10j)), 5, atol=1e-9)
+
+
+def test_transform_parser():
+    m = parse_transform("translate(3) rotate(90, 1, 1) skewX(0) scale(2 3)")
+    p = m @ np.array([1, 0, 1.0])
+    # scale -> (2, 0); rotate 90 about (1,1) -> (2, 2); translate 3 -> (5, 2)
+    assert np.allclose(p[:2], (5, 2))
+    with pytest.raises(ValueError):
+        parse_transform("rotate(nan)")
+    with pytest.raises(ValueError):
+        parse_transform("wobble(3)")
+
+
+def test_layers_fall_back_to_groups_and_frames_from_folder(tmp_path):
+    svg = ('<svg xmlns="http://www.w3.org/2000/svg"><g id="one"><path d="M0,0 L1,0 L1,1 Z"/></g>'
+           '<g id="two"><path d="M0,0 L2,0 L2,2 Z"/></g></svg>')
+    f = tmp_path / "k.svg"
+    f.write_text(svg)
+    assert [d.label for d in read_layers(str(f)).layers] == ["one", "two"]
+    (tmp_path / "frames").mkdir()
+    for name in ("b.svg", "a.svg"):
+        (tmp_path / "frames" / name).write_text(svg)
+    files = frame_files(str(tmp_path / "frames"))
+    assert [os.path.basename(x) for x in files] == ["a.svg", "b.svg"]
+    assert frame_files(str(tmp_path / "frames" / "*.svg")) == files
+    assert frame_files(str(f)) is None
+
+
+@pytest.mark.parametrize("content, message", [
+    ("", "empty"),
+    ("<html><body/></html>", "not an SVG"),
+    ("<svg xmlns='http://www.w3.org/2000/svg'><g>", "malformed XML"),
+    ("<svg xmlns='http://www.w3.org/2000/svg'><g id='x'><rect width='0' height='1'/></g></svg>",
+     "layer 'x' has no drawable paths"),
+    ('<?xml version="1.0"?><!DOCTYPE s [<!ENTITY a "aaaa"><!ENTITY b "&a;&a;">]>'
+     "<svg xmlns='http://www.w3.org/2000/svg'><g><path d='&b;'/></g></svg>", "entities"),
+])
+def test_bad_files_name_the_problem(tmp_path, content, message):
+    f = tmp_path / "bad.svg"
+    f.write_text(content)
+    with pytest.raises(InputError, match=message) as info:
+        read_layers(str(f))
+    assert str(f) in str(info.value)
+
+
+def test_missing_file():
+    with pytest.raises(InputError, match="no such file"):
+        read_layers("/nonexistent/x.svg")

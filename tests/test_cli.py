@@ -1,0 +1,130 @@
+import os
+import shutil
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from svgretarget.cli import app
+from svgretarget.io.svgread import read_drawing, read_layers
+from svgretarget.testing import scenario_error
+
+runner = CliRunner()
+
+
+@pytest.fixture
+def hop(tmp_path, root):
+    dst = tmp_path / "hop"
+    shutil.copytree(os.path.join(root, "examples", "hop"), dst, ignore=shutil.ignore_patterns("out"))
+    return dst
+
+
+def _outline_sets(folder, count):
+    out = []
+    for i in range(count):
+        d, _ = read_drawing(str(folder / f"frame-{i + 1:04d}.svg"))
+        out.append([c for p in d.parts for c in p.contours])
+    return out
+
+
+def test_run_shipped_example_matches_ground_truth(hop, hop_module):
+    res = runner.invoke(app, ["run", str(hop / "job.yaml")])
+    assert res.exit_code == 0, res.output
+    assert "wrote 24 frames" in res.output
+    frames = hop / "out" / "frames"
+    assert sorted(os.listdir(frames)) == [f"frame-{i:04d}.svg" for i in range(1, 25)]
+    got = _outline_sets(frames, 24)
+    err = scenario_error(got, hop_module.truth())
+    assert err.mean() < 0.2 and err.max() < 0.5
+    # page copied from the source frames; styles from the target
+    text = (frames / "frame-0001.svg").read_text()
+    assert 'viewBox="0 0 400 300"' in text and 'width="400"' in text
+    assert 'fill="#222222"' in text and 'id="eye"' in text
+    anim = (hop / "out" / "animation.svg").read_text()
+    assert anim.count("<animate ") == 2 and 'repeatCount="indefinite"' in anim
+    assert 'dur="2s"' in anim  # 24 frames at 12 fps
+
+
+def test_same_job_same_bytes(hop):
+    assert runner.invoke(app, ["run", "-q", str(hop / "job.yaml")]).exit_code == 0
+    first = {p: (hop / "out" / "frames" / p).read_bytes() for p in os.listdir(hop / "out" / "frames")}
+    anim = (hop / "out" / "animation.svg").read_bytes()
+    shutil.rmtree(hop / "out")
+    res = runner.invoke(app, ["run", "-q", str(hop / "job.yaml")])
+    assert res.exit_code == 0 and res.output == ""
+    assert first == {p: (hop / "out" / "frames" / p).read_bytes() for p in first}
+    assert anim == (hop / "out" / "animation.svg").read_bytes()
+
+
+def test_animation_keyframes_share_command_structure(hop):
+    import re
+
+    runner.invoke(app, ["run", "-q", str(hop / "job.yaml")])
+    anim = (hop / "out" / "animation.svg").read_text()
+    for values in re.findall(r'values="([^"]*)"', anim):
+        frames = values.split(";")
+        assert len(frames) == 24
+        shapes = {re.sub(r"[-0-9.]+", "n", f) for f in frames}
+        assert len(shapes) == 1
+
+
+def test_retarget_command_with_folder_of_frames(hop, tmp_path):
+    # split the layered frames file into a folder of single-frame files
+    doc = read_layers(str(hop / "source_frames.svg"))
+    folder = tmp_path / "frames_in"
+    folder.mkdir()
+    src_text = (hop / "source_frames.svg").read_text()
+    import re
+
+    for i, layer in enumerate(re.findall(r"<g inkscape:groupmode.*?</g>", src_text, re.S)):
+        (folder / f"f{i:03d}.svg").write_text(
+            '<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
+            'width="400" height="300" viewBox="0 0 400 300">' + layer.replace('style="display:none"', "") + "</svg>")
+    assert len(os.listdir(folder)) == len(doc.layers)
+    out = tmp_path / "o"
+    res = runner.invoke(app, ["retarget", str(hop / "source_keys.svg"), str(hop / "target_keys.svg"),
+                              str(folder), "-o", str(out), "--animation", str(out / "a.svg")])
+    assert res.exit_code == 0, res.output
+    assert len([f for f in os.listdir(out) if f.startswith("frame-")]) == 24
+    # the same frames as the layered job
+    assert runner.invoke(app, ["run", "-q", str(hop / "job.yaml")]).exit_code == 0
+    a = _outline_sets(out, 24)
+    b = _outline_sets(hop / "out" / "frames", 24)
+    assert np.max(scenario_error(a, b)) < 0.05
+
+
+def test_validate_and_stages(hop):
+    res = runner.invoke(app, ["validate", str(hop / "job.yaml")])
+    assert res.exit_code == 0 and "ok (7 stages" in res.output
+    res = runner.invoke(app, ["stages"])
+    assert res.exit_code == 0
+    assert "multiscale  [svgretarget" in res.output and "J: an integer or null >= 1 = None" in res.output
+
+
+def test_errors_are_one_line_with_exit_1(hop):
+    (hop / "bad.yaml").write_text("source: {keys: source_keys.svg, frames: source_frames.svg}\n"
+                                  "target: {keys: missing.svg}\noutput: {frames: out/f}\n")
+    res = runner.invoke(app, ["run", str(hop / "bad.yaml")])
+    assert res.exit_code == 1
+    assert res.output.startswith("error: ") and "missing.svg: no such file" in res.output
+    assert "Traceback" not in res.output
+    (hop / "bad2.yaml").write_text("source: {keys: a.svg, frames: b.svg}\ntarget: {keys: c.svg}\n"
+                                   "output: {frames: o}\npipeline: [load, {use: multiscale, with: {J: two}}]\n")
+    res = runner.invoke(app, ["validate", str(hop / "bad2.yaml")])
+    assert res.exit_code == 1
+    assert "pipeline[1].with.J: expected an integer or null >= 1, got 'two'" in res.output
+
+
+def test_usage_error_exit_2():
+    res = runner.invoke(app, ["run"])
+    assert res.exit_code == 2
+
+
+def test_key_count_mismatch(hop, tmp_path):
+    text = (hop / "target_keys.svg").read_text()
+    cut = text[: text.rindex('<g inkscape:groupmode')] + "</svg>\n"
+    (hop / "target_keys.svg").write_text(cut)
+    res = runner.invoke(app, ["run", str(hop / "job.yaml")])
+    assert res.exit_code == 1
+    assert "key count mismatch" in res.output and "source_keys.svg has 3" in res.output
+    assert "target_keys.svg has 2" in res.output
