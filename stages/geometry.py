@@ -75,7 +75,8 @@ class Sample:
     name = "sample"
     Config = SampleConfig
     requires = ("source_keys", "target_keys", "frames")
-    provides = ("source_samples", "frame_samples", "frame_dense", "target_samples", "target_layout")
+    provides = ("source_samples", "frame_samples", "frame_dense", "target_samples", "target_layout",
+                "frame_numbers", "skipped")
 
     def __init__(self, config: SampleConfig):
         self.config = config
@@ -84,10 +85,20 @@ class Sample:
         n = self.config.samples
         driver = job.spec.source.driver
         src = np.stack([resample(_driver(d, driver), n) for d in job.source_keys.layers])
-        dense = []
+        dense, numbers, skipped = [], [], []
         for i, d in enumerate(job.frames):
-            dense.append(_driver(d, driver))
+            try:
+                if d.error:
+                    raise InputError(d.error)
+                dense.append(_driver(d, driver))
+                numbers.append(i + 1)
+            except InputError as exc:
+                if not job.spec.skip_bad_frames:
+                    raise
+                skipped.append((d.label, str(exc)))
             job.tick("sample", i + 1, len(job.frames))
+        if not dense:
+            raise InputError(f"{job.spec.source.frames}: no usable frames")
         frames = np.stack([resample(z, n) for z in dense])
         paired = _pair_parts(job.target_keys.layers)
         layout = []
@@ -110,7 +121,8 @@ class Sample:
                     tgt[k, c] = resample(loop, n)
                     c += 1
         return dataclasses.replace(job, source_samples=src, frame_samples=frames, frame_dense=tuple(dense),
-                                   target_samples=tgt, target_layout=tuple(layout))
+                                   target_samples=tgt, target_layout=tuple(layout),
+                                   frame_numbers=tuple(numbers), skipped=tuple(skipped))
 
 
 @dataclass(frozen=True)

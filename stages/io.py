@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from svgretarget.config import option
 from svgretarget.errors import InputError
-from svgretarget.io import svgread
+from svgretarget.io import manifest, svgread
 from svgretarget.io.svgout import OutPart, animation_svg, atomic_write, frame_svg
 from svgretarget.pipeline import Job
 
@@ -49,18 +49,25 @@ class Load:
         hidden = self.config.include_hidden_layers
         src = svgread.read_layers(spec.source.keys, hidden)
         tgt = _pair_keys(src, svgread.read_layers(spec.target.keys, hidden))
+        tolerant = spec.skip_bad_frames
         files = svgread.frame_files(spec.source.frames)
         if files is None:
-            doc = svgread.read_layers(spec.source.frames, hidden)
+            doc = svgread.read_layers(spec.source.frames, hidden, tolerant=tolerant)
             frames, page = doc.layers, doc.page
         else:
-            frames, pages = [], []
+            frames, page = [], None
             for i, f in enumerate(files):
-                d, p = svgread.read_drawing(f)
+                try:
+                    d, p = svgread.read_drawing(f)
+                    page = page or p
+                except InputError as exc:
+                    if not tolerant:
+                        raise
+                    d = svgread.Drawing(os.path.splitext(os.path.basename(f))[0], (), f, str(exc))
                 frames.append(d)
-                pages.append(p)
                 job.tick("load", i + 1, len(files))
-            frames, page = tuple(frames), pages[0]
+            if page is None:
+                raise InputError(f"{spec.source.frames}: no frame could be read")
         return dataclasses.replace(job, source_keys=src, target_keys=tgt, frames=tuple(frames), page=page)
 
 
@@ -100,21 +107,39 @@ class Write:
     def __call__(self, job: Job) -> Job:
         out = job.spec.output
         prec = self.config.precision
-        written = []
         count = job.result.shape[0]
+        numbers = job.frame_numbers or tuple(range(1, count + 1))
         frames = [output_parts(job, i) for i in range(count)]
+        planned: dict[str, str] = {}
         if out.frames:
             if os.path.exists(out.frames) and not os.path.isdir(out.frames):
                 raise InputError(f"output.frames: {out.frames} exists and is not a folder")
-            for i, parts in enumerate(frames):
-                path = os.path.join(out.frames, f"frame-{i + 1:04d}.svg")
-                atomic_write(path, frame_svg(job.page, parts, prec))
-                written.append(path)
-                job.tick("write", i + 1, count)
+            for i, num in enumerate(numbers):
+                planned[os.path.join(out.frames, f"frame-{num:04d}.svg")] = ""
         if out.animation:
-            fps = out.fps
-            atomic_write(out.animation, animation_svg(job.page, frames, fps, prec, self.config.interpolate))
-            written.append(out.animation)
+            if os.path.isdir(out.animation):
+                raise InputError(f"output.animation: {out.animation} is a folder, expected a file name")
+            planned[out.animation] = ""
+        # refuse before writing anything, so a refused run changes nothing
+        manifest.check(list(planned), job.spec.force)
+        written: list[str] = []
+        by_folder: dict[str, dict[str, bytes]] = {}
+        paths = list(planned)
+        for i, parts in enumerate(frames if out.frames else []):
+            text = frame_svg(job.page, parts, prec)
+            self._put(paths[i], text, by_folder, written)
+            job.tick("write", i + 1, count)
+        if out.animation:
+            text = animation_svg(job.page, frames, out.fps, prec, self.config.interpolate)
+            self._put(out.animation, text, by_folder, written)
+        frames_dir = os.path.abspath(out.frames) if out.frames else None
+        for folder, files in by_folder.items():
+            manifest.record(folder, files, "frame-" if folder == frames_dir else None)
         return dataclasses.replace(job, written=tuple(written))
 
-
+    @staticmethod
+    def _put(path: str, text: str, by_folder: dict, written: list) -> None:
+        atomic_write(path, text)
+        folder, name = os.path.split(os.path.abspath(path))
+        by_folder.setdefault(folder, {})[name] = text.encode("utf-8")
+        written.append(path)

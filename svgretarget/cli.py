@@ -65,31 +65,43 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-def _run(spec, quiet: bool) -> None:
+FORCE = typer.Option(False, "--force", help="Overwrite files in the outputs that svgretarget did not write.")
+SKIP = typer.Option(False, "--skip-bad-frames", help="Report and skip frames that cannot be used, instead of stopping.")
+
+
+def _run(spec, quiet: bool, force: bool = False, skip: bool = False) -> None:
+    import dataclasses
+
     from .pipeline import run
 
+    spec = dataclasses.replace(spec, force=force, skip_bad_frames=skip)
     bar = _Progress(quiet)
     try:
         job = run(spec, progress=bar)
     finally:
         bar.close()
+    for label, reason in job.skipped:
+        typer.echo(f"warning: skipped frame {label!r}: {reason}", err=True)
     if not quiet:
         frames = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))
         extra = [p for p in job.written if not os.path.basename(p).startswith("frame-")]
         where = f" to {job.spec.output.frames}" if frames else ""
-        typer.echo(f"wrote {frames} frames{where}" + "".join(f", {p}" for p in extra))
+        skipped = f" ({len(job.skipped)} skipped)" if job.skipped else ""
+        typer.echo(f"wrote {frames} frames{where}{skipped}" + "".join(f", {p}" for p in extra))
 
 
 @app.command("run")
 def run_cmd(
     job_file: str = typer.Argument(..., metavar="JOB.yaml", help="The job file."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+    force: bool = FORCE,
+    skip_bad_frames: bool = SKIP,
 ):
     """Run a YAML job: capture the source motion and write the retargeted target."""
     from .config import load_job
 
     try:
-        _run(load_job(job_file), quiet)
+        _run(load_job(job_file), quiet, force, skip_bad_frames)
     except SvgRetargetError as exc:
         _fail(exc)
 
@@ -103,6 +115,8 @@ def retarget(
     animation: Optional[str] = typer.Option(None, "--animation", help="Also write one animated SVG."),
     fps: float = typer.Option(12.0, "--fps", help="Frames per second of the animation."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+    force: bool = FORCE,
+    skip_bad_frames: bool = SKIP,
 ):
     """Retarget with the default pipeline, without a job file."""
     from .config import parse_job
@@ -110,7 +124,7 @@ def retarget(
     data = {"source": {"keys": source_keys, "frames": frames}, "target": {"keys": target_keys},
             "output": {"frames": out, "animation": animation, "fps": fps}}
     try:
-        _run(parse_job(data, os.getcwd(), "command line"), quiet)
+        _run(parse_job(data, os.getcwd(), "command line"), quiet, force, skip_bad_frames)
     except SvgRetargetError as exc:
         _fail(exc)
 

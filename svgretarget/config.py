@@ -200,6 +200,8 @@ class JobSpec:
     output: OutputSpec
     pipeline: tuple
     base_dir: str = "."
+    force: bool = False  # overwrite files svgretarget did not write (command line only)
+    skip_bad_frames: bool = False  # report and skip frames that cannot be used (command line only)
 
 
 @dataclass(frozen=True)

@@ -34,6 +34,8 @@ class Job:
     source_keys: Any = None  # svgretarget.io.svgread.Document
     target_keys: Any = None  # Document
     frames: tuple = ()  # Drawing per frame
+    frame_numbers: tuple = ()  # 1-based source number of each frame kept (others were skipped)
+    skipped: tuple = ()  # (frame label, reason) of frames skipped
     page: Any = None  # Page of the source frames
     source_samples: Any = None  # complex (K, N): the driving contour of each source key
     frame_samples: Any = None  # complex (F, N)

@@ -32,7 +32,7 @@ def test_run_shipped_example_matches_ground_truth(hop, hop_module):
     assert res.exit_code == 0, res.output
     assert "wrote 24 frames" in res.output
     frames = hop / "out" / "frames"
-    assert sorted(os.listdir(frames)) == [f"frame-{i:04d}.svg" for i in range(1, 25)]
+    assert sorted(os.listdir(frames)) == [".svgretarget-manifest.json"] + [f"frame-{i:04d}.svg" for i in range(1, 25)]
     got = _outline_sets(frames, 24)
     err = scenario_error(got, hop_module.truth())
     assert err.mean() < 0.2 and err.max() < 0.5

@@ -60,7 +60,8 @@ def _one(name: str, a: list[float], text: str) -> np.ndarray:
 def apply(m: np.ndarray, z: np.ndarray) -> np.ndarray:
     """Apply a 3x3 affine matrix to complex points."""
     x, y = z.real, z.imag
-    return (m[0, 0] * x + m[0, 1] * y + m[0, 2]) + 1j * (m[1, 0] * x + m[1, 1] * y + m[1, 2])
+    with np.errstate(invalid="ignore", over="ignore"):  # callers check the result is finite
+        return (m[0, 0] * x + m[0, 1] * y + m[0, 2]) + 1j * (m[1, 0] * x + m[1, 1] * y + m[1, 2])
 
 
 def path_to_polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, bool]]:
@@ -79,12 +80,26 @@ def path_to_polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, boo
     list of (points, closed)
         ``points`` is a complex array (M,) without the repeated end point of a closed subpath.
     """
-    from svgpathtools import Line, parse_path
+    from svgpathtools import parse_path
 
+    low = d.lower()
+    if "nan" in low or "inf" in low:
+        raise InputError(f"path data {d[:40]!r} has NaN or infinite numbers")
     try:
         path = parse_path(d)
     except Exception as exc:  # svgpathtools raises bare ValueError/IndexError on bad data
-        raise InputError(f"cannot read path data {d[:40]!r}: {exc}") from None
+        raise InputError(f"cannot read path data {d[:40]!r}: {type(exc).__name__}") from None
+    try:
+        return _sample(path, density)
+    except InputError:
+        raise
+    except Exception as exc:  # degenerate segments can fail deep inside svgpathtools
+        raise InputError(f"cannot sample path data {d[:40]!r}: {type(exc).__name__}") from None
+
+
+def _sample(path, density: int) -> list[tuple[np.ndarray, bool]]:
+    from svgpathtools import Line
+
     out = []
     for sub in path.continuous_subpaths():
         if len(sub) == 0:
@@ -100,6 +115,8 @@ def path_to_polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, boo
             k = int(np.clip(np.ceil(density * length / total), 8, 4 * density))
             pts.append(np.asarray(seg.point(np.arange(k) / k), dtype=complex))
         z = np.concatenate(pts)
+        if not np.all(np.isfinite(z)):
+            raise InputError("path data gives NaN or infinite coordinates")
         end = sub[-1].end
         closed = abs(end - sub[0].start) <= 1e-9 * max(1.0, float(np.max(np.abs(z))))
         if not closed:

@@ -55,6 +55,7 @@ class Drawing:
     label: str
     parts: tuple
     source: str = ""
+    error: str | None = None  # why the drawing could not be read (tolerant reading only)
 
 
 @dataclass(frozen=True)
@@ -173,7 +174,10 @@ class _Reader:
             if not d:
                 return
             label = self.label(el, f"part-{len(out) + 1}")
-            polylines = path_to_polylines(d)
+            try:
+                polylines = path_to_polylines(d)
+            except InputError as exc:
+                raise InputError(f"{self.path}: {where}, part {label!r}: {exc}") from None
             contours, closed = [], []
             for z, is_closed in polylines:
                 z = apply(m, z)
@@ -197,7 +201,7 @@ def _page(root) -> Page:
     return Page(root.get("width"), root.get("height"), root.get("viewBox"))
 
 
-def read_layers(path: str, include_hidden_layers: bool = True) -> Document:
+def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = False) -> Document:
     """Read an SVG whose layers (or, without layers, top-level groups) are key poses or frames.
 
     Parameters
@@ -206,6 +210,8 @@ def read_layers(path: str, include_hidden_layers: bool = True) -> Document:
     include_hidden_layers : bool
         Layers hidden in Inkscape are still poses (Inkscape shows one layer at a time); hidden
         elements inside a layer are always skipped.
+    tolerant : bool
+        Return a layer that cannot be read as a drawing with ``error`` set instead of raising.
 
     Returns
     -------
@@ -224,9 +230,15 @@ def read_layers(path: str, include_hidden_layers: bool = True) -> Document:
     for i, g in enumerate(groups, start=1):
         label = reader.label(g, f"layer-{i}")
         parts: list[Part] = []
-        reader.collect(g, base, {}, f"layer {label!r}", parts)
-        if not parts:
-            raise InputError(f"{path}: layer {label!r} has no drawable paths")
+        try:
+            reader.collect(g, base, {}, f"layer {label!r}", parts)
+            if not parts:
+                raise InputError(f"{path}: layer {label!r} has no drawable paths")
+        except InputError as exc:
+            if not tolerant:
+                raise
+            layers.append(Drawing(label, (), path, str(exc)))
+            continue
         layers.append(Drawing(label, tuple(parts), path))
     return Document(path, _page(root), tuple(layers))
 
