@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import warnings
 
 import numpy as np
 
@@ -86,7 +87,10 @@ def path_to_polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, boo
     if "nan" in low or "inf" in low:
         raise InputError(f"path data {d[:40]!r} has NaN or infinite numbers")
     try:
-        path = parse_path(d)
+        with warnings.catch_warnings():
+            # a zero-radius arc is a straight line (SVG 1.1 F.6.2); svgpathtools says so loudly
+            warnings.simplefilter("ignore", UserWarning)
+            path = parse_path(d)
     except Exception as exc:  # svgpathtools raises bare ValueError/IndexError on bad data
         raise InputError(f"cannot read path data {d[:40]!r}: {type(exc).__name__}") from None
     try:
@@ -131,14 +135,14 @@ def _fmt(v: float) -> str:
 
 def shape_to_d(tag: str, get) -> str | None:
     """Path data of a basic shape (SVG 1.1 section 9), or ``None`` when it draws nothing."""
-    f = lambda k, default=0.0: _length(get(k), default)  # noqa: E731
+    f = lambda k, default=0.0: number(get(k), default)  # noqa: E731
     if tag == "rect":
         x, y, w, h = f("x"), f("y"), f("width"), f("height")
         if w <= 0 or h <= 0:
             return None
         rx, ry = get("rx"), get("ry")
-        rx = _length(rx, None) if rx is not None else None
-        ry = _length(ry, None) if ry is not None else None
+        rx = number(rx, None) if rx is not None else None
+        ry = number(ry, None) if ry is not None else None
         if rx is None and ry is None:
             rx = ry = 0.0
         rx = ry if rx is None else rx
@@ -170,7 +174,8 @@ def shape_to_d(tag: str, get) -> str | None:
     return None
 
 
-def _length(text, default):
+def number(text, default):
+    """The leading number of an attribute value (units ignored), or ``default``."""
     if text is None:
         return default
     hit = _NUM.match(str(text).strip())

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from .geometry import apply, parse_transform, path_to_polylines, shape_to_d
+from .geometry import apply, number, parse_transform, path_to_polylines, shape_to_d
 
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
@@ -72,6 +72,11 @@ class Document:
     path: str
     page: Page
     layers: tuple = field(default_factory=tuple)
+
+
+def _opacity(text) -> float:
+    v = number(text, 1.0)
+    return min(max(v, 0.0), 1.0) if np.isfinite(v) else 1.0
 
 
 def _local(tag: str) -> str:
@@ -148,7 +153,7 @@ class _Reader:
         except ValueError as exc:
             raise InputError(f"{self.path}: {where}: {exc}") from None
         merged = {k: v for k, v in style.items() if k not in _NOT_INHERITED}
-        op = float(style.get("opacity", "1") or 1) * float(props.get("opacity", "1") or 1)
+        op = _opacity(style.get("opacity")) * _opacity(props.get("opacity"))
         merged.update(props)
         if op != 1:
             merged["opacity"] = repr(op)
@@ -159,8 +164,8 @@ class _Reader:
             target = self.ids.get(ref.lstrip("#"))
             if target is None:
                 raise InputError(f"{self.path}: {where}: <use> points to missing element {ref!r}")
-            x = float(el.get("x", "0") or 0)
-            y = float(el.get("y", "0") or 0)
+            x = number(el.get("x"), 0.0)
+            y = number(el.get("y"), 0.0)
             m = m @ np.array([[1, 0, x], [0, 1, y], [0, 0, 1.0]])
             sub = target
             if _local(target.tag) == "symbol":
