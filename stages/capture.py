@@ -34,7 +34,7 @@ class Fourier:
         self.config = config
 
     def __call__(self, job: Job) -> Job:
-        return dataclasses.replace(job, similarity=fourier_similarity(job.frame_desc, job.source_desc,
+        return dataclasses.replace(job, similarity=fourier_similarity(job.frame_desc[:, 0], job.source_desc[:, 0],
                                                                              self.config.candidates))
 
 
@@ -55,7 +55,7 @@ class BBox:
         self.config = config
 
     def __call__(self, job: Job) -> Job:
-        return dataclasses.replace(job, similarity=bbox_similarity(job.frame_desc, job.source_desc))
+        return dataclasses.replace(job, similarity=bbox_similarity(job.frame_desc[:, 0], job.source_desc[:, 0]))
 
 
 @dataclass(frozen=True)
@@ -97,8 +97,9 @@ class _Weights:
         fit = fit_weights(frames, keys, job.similarity, opts)
         rounds = getattr(self.config, "reparametrise", 0) if opts.joint and job.frame_dense else 0
         for _ in range(rounds):
-            model = contour(model_contours(keys, fit))
-            frames = descriptors(reparametrise(list(job.frame_dense), model))
+            model = contour(model_contours(keys, fit))  # (F, P, N)
+            frames = np.stack([descriptors(reparametrise([d[p] for d in job.frame_dense], model[:, p]))
+                               for p in range(model.shape[1])], axis=1)
             start = SimilarityFit(fit.scale, fit.translation, fit.shift, np.zeros(fit.scale.shape))
             fit = fit_weights(frames, keys, start, dataclasses.replace(opts, starts=1))
         return dataclasses.replace(job, fit=fit, frame_desc=frames)

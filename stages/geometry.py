@@ -12,7 +12,7 @@ from svgretarget.core.contour import degenerate_reason, orient, resample, signed
 from svgretarget.core.fourier import descriptors
 from svgretarget.core.register import register_keys
 from svgretarget.errors import InputError
-from svgretarget.pipeline import Job
+from svgretarget.pipeline import Job, PartLayout
 
 
 @dataclass(frozen=True)
@@ -24,26 +24,39 @@ def _where(d) -> str:
     return f"{d.source}: layer {d.label!r}" if d.source else f"layer {d.label!r}"
 
 
-def _driver(drawing, name: str | None) -> np.ndarray:
-    """The driving outline of a source drawing: the named part's, else the largest closed one."""
+def _outlines(drawing, names) -> list[tuple[tuple[str, int], np.ndarray]]:
+    """The closed outlines that drive the capture, ``((part label, index in part), points)``."""
     parts = drawing.parts
-    if name is not None:
-        parts = [p for p in parts if p.label == name]
-        if not parts:
+    if names:
+        missing = [n for n in names if n not in {p.label for p in parts}]
+        if missing:
             labels = ", ".join(p.label for p in drawing.parts)
-            raise InputError(f"{_where(drawing)}: no part {name!r} (source.driver); parts: {labels}")
-    best, area = None, -1.0
+            raise InputError(f"{_where(drawing)}: no part {missing[0]!r} (source.parts); parts: {labels}")
+        parts = [p for p in parts if p.label in names]
+    out = []
     for p in parts:
-        for z, closed in zip(p.contours, p.closed):
-            if closed or best is None:
-                a = abs(float(signed_area(z)))
-                if (closed and a > area) or best is None:
-                    best, area = (p, z), (a if closed else -1.0)
-    part, z = best
-    why = degenerate_reason(z)
-    if why:
-        raise InputError(f"{_where(drawing)}, part {part.label!r}: cannot use the outline: {why}")
-    return orient(z)
+        for j, (z, closed) in enumerate(zip(p.contours, p.closed)):
+            if not closed:
+                continue
+            why = degenerate_reason(z)
+            if why:
+                raise InputError(f"{_where(drawing)}, part {p.label!r}: cannot use the outline: {why}")
+            out.append(((p.label, j), orient(z)))
+    if not out:
+        raise InputError(f"{_where(drawing)}: no closed outline to capture the motion from")
+    return out
+
+
+def _match(reference, other, drawing, ref_drawing) -> list[np.ndarray]:
+    """``other``'s outlines in ``reference``'s order: by part label when unique and alike, else order."""
+    ref_keys = [k for k, _ in reference]
+    own = dict(other)
+    if len(own) == len(other) and len(set(ref_keys)) == len(ref_keys) and set(own) == set(ref_keys):
+        return [own[k] for k in ref_keys]
+    if len(other) != len(reference):
+        raise InputError(f"{_where(drawing)} has {len(other)} closed source outlines, "
+                         f"{_where(ref_drawing)} has {len(reference)}")
+    return [z for _, z in other]
 
 
 def _pair_parts(keys) -> list[list]:
@@ -83,14 +96,19 @@ class Sample:
 
     def __call__(self, job: Job) -> Job:
         n = self.config.samples
-        driver = job.spec.source.driver
-        src = np.stack([resample(_driver(d, driver), n) for d in job.source_keys.layers])
+        names = job.spec.source.parts
+        keys = job.source_keys.layers
+        ref = _outlines(keys[0], names)
+        # the largest outline leads: the similarity is searched on it first
+        main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
+        ref = [ref[main]] + ref[:main] + ref[main + 1:]
+        src = np.stack([[resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])] for d in keys])
         dense, numbers, skipped = [], [], []
         for i, d in enumerate(job.frames):
             try:
                 if d.error:
                     raise InputError(d.error)
-                dense.append(_driver(d, driver))
+                dense.append(tuple(_match(ref, _outlines(d, names), d, keys[0])))
                 numbers.append(i + 1)
             except InputError as exc:
                 if not job.spec.skip_bad_frames:
@@ -99,7 +117,7 @@ class Sample:
             job.tick("sample", i + 1, len(job.frames))
         if not dense:
             raise InputError(f"{job.spec.source.frames}: no usable frames")
-        frames = np.stack([resample(z, n) for z in dense])
+        frames = np.stack([[resample(z, n) for z in zs] for zs in dense])
         paired = _pair_parts(job.target_keys.layers)
         layout = []
         for j, part in enumerate(paired[0]):
@@ -108,7 +126,8 @@ class Sample:
                     raise InputError(f"{_where(d)}, part {parts[j].label!r}: has {len(parts[j].contours)} "
                                      f"subpaths, in {_where(job.target_keys.layers[0])} it has "
                                      f"{len(part.contours)}: every key needs the same subpaths")
-            layout.append((part.label, part.style, part.closed))
+            flips = tuple(bool(c and signed_area(z) < 0) for z, c in zip(part.contours, part.closed))
+            layout.append(PartLayout(part.label, part.style, part.closed, flips))
         tgt = np.empty((len(paired), sum(len(p.contours) for p in paired[0]), n), dtype=complex)
         for k, (d, parts) in enumerate(zip(job.target_keys.layers, paired)):
             c = 0
@@ -142,13 +161,15 @@ class Register:
         self.config = config
 
     def __call__(self, job: Job) -> Job:
-        k = job.source_samples.shape[0]
+        k = job.target_samples.shape[0]
         ref = self.config.reference - 1
         if ref >= k:
             raise InputError(f"register.reference: {ref + 1} is past the last key ({k})")
-        src, _ = register_keys(descriptors(job.source_samples), ref)
+        src = descriptors(job.source_samples)
+        for p in range(src.shape[1]):
+            src[:, p], _ = register_keys(src[:, p], ref)
         tgt = descriptors(job.target_samples)
-        closed = [c for _, _, flags in job.target_layout for c in flags]
+        closed = [c for part in job.target_layout for c in part.closed]
         for p, is_closed in enumerate(closed):
             if is_closed:  # open paths keep their start: it is a real correspondence
                 tgt[:, p], _ = register_keys(tgt[:, p], ref)

@@ -82,14 +82,17 @@ def output_parts(job: Job, frame: int) -> list[OutPart]:
     """The target parts of one output frame, open contours cut back open."""
     parts = []
     c = 0
-    for label, style, closed in job.target_layout:
+    for part in job.target_layout:
         contours = []
-        for is_closed in closed:
+        for is_closed, flip in zip(part.closed, part.reversed):
             z = job.result[frame, c]
-            # open paths were traced out and back: the first half is the path itself
-            contours.append(z if is_closed else z[: z.shape[0] // 2 + 1])
+            if not is_closed:  # open paths were traced out and back: the first half is the path
+                z = z[: z.shape[0] // 2 + 1]
+            elif flip:  # holes run the way they were drawn, so nonzero filling leaves them open
+                z = z[::-1]
+            contours.append(z)
             c += 1
-        parts.append(OutPart(label, tuple(contours), style))
+        parts.append(OutPart(part.label, tuple(contours), part.style, part.closed))
     return parts
 
 

@@ -167,8 +167,8 @@ def describe(cls) -> list[tuple[str, str, Any, str]]:
 class SourceSpec:
     keys: str = required("SVG whose layers (or top-level groups) are the source key poses")
     frames: str = required("SVG with one layer per frame, a folder of SVG files, or a glob")
-    driver: str | None = option(None, "label or id of the source part that drives the capture "
-                                      "(default: the largest closed outline)")
+    parts: tuple[str, ...] | None = option(None, "labels or ids of the source parts that drive the "
+                                                 "capture (default: every closed outline)")
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,17 @@ GROUP = "svgretarget.stages"
 
 
 @dataclass(frozen=True)
+class PartLayout:
+    """How one target part is written back: its label and style, and per subpath whether it is
+    closed and whether it ran the negative way (a hole, for the nonzero fill rule)."""
+
+    label: str
+    style: tuple
+    closed: tuple
+    reversed: tuple
+
+
+@dataclass(frozen=True)
 class Job:
     """Everything a run knows, passed from stage to stage. Arrays are numpy; see each stage."""
 
@@ -41,7 +52,7 @@ class Job:
     frame_samples: Any = None  # complex (F, N)
     frame_dense: tuple = ()  # dense oriented polylines of the driving contour per frame
     target_samples: Any = None  # complex (K, P, N): every target contour in each key
-    target_layout: tuple = ()  # ((label, style, n_contours), ...) per target part
+    target_layout: tuple = ()  # PartLayout per target part
     source_desc: Any = None  # registered source key descriptors (K, N)
     frame_desc: Any = None  # frame descriptors (F, N)
     target_desc: Any = None  # registered target key descriptors (K, P, N)

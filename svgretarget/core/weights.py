@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fourier import frequencies, shift
+from .fourier import best_shift, frequencies, shift
 from .qp import solve_weights
 from .similarity import SimilarityFit, fourier_similarity
 
@@ -77,7 +77,8 @@ class Fit:
         Complex scale of the similarity applied to each key (all equal in the joint form).
     translation : complex ndarray, shape (F, K)
     shift : ndarray, shape (F, K)
-        Start-point shift of the source keys (a parametrisation detail: not applied to targets).
+        Start-point shift of the source keys' main part (a parametrisation detail: not applied to
+        targets).
     error : ndarray, shape (F,)
         Relative squared descriptor error of the fitted source model, ``||V - model||^2/||V||^2``.
     """
@@ -88,6 +89,7 @@ class Fit:
     translation: np.ndarray
     shift: np.ndarray
     error: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    part_shift: np.ndarray | None = None  # (F, P) start shift of each source part (joint form)
 
 
 def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
@@ -158,6 +160,25 @@ def _rel_error(v, model):
     return np.sum(np.abs(d) ** 2, -1) / np.where(den > 0, den, 1.0)
 
 
+def _rigid_parts(v, b, s, m, rounds: int = 3):
+    """Shared complex scale and per-part start shifts of blends ``b`` onto frames ``v``.
+
+    v, b (F, P, N) with relative means in slot 0; s (F,); m (F, P). Coordinate ascent: each
+    part's shift for the current rotation (all shifts scored by one FFT), then the scale in
+    closed form, ``s = sum_p <shift(b_p, m_p), v_p> / sum_p ||b_p||^2``.
+    """
+    bc = b.copy()
+    bc[..., 0] = 0
+    energy = np.sum(np.abs(b) ** 2, axis=(-1, -2))
+    for _ in range(rounds):
+        vc = v.copy()
+        vc[..., 0] = 0
+        m, _ = best_shift(np.conj(vc) * (s[:, None, None] * bc), mode="real")
+        num = np.sum(np.conj(shift(b, m)) * v, axis=(-1, -2))
+        s = num / np.where(energy > 0, energy, 1.0)
+    return s, m
+
+
 def fit_weights(
     frames: np.ndarray,
     keys: np.ndarray,
@@ -168,22 +189,33 @@ def fit_weights(
 
     Parameters
     ----------
-    frames : complex ndarray, shape (F, N)
-        Frame descriptors.
-    keys : complex ndarray, shape (K, N)
-        Registered source key descriptors.
+    frames : complex ndarray, shape (F, N) or (F, P, N)
+        Frame descriptors, one row per source contour (part) when there are several.
+    keys : complex ndarray, shape (K, N) or (K, P, N)
+        Registered source key descriptors, parts in the frames' order; part 0 is the main one.
     similarity : SimilarityFit
-        Frame-to-key similarities, shapes (F, K): the starting point (joint form) or the
-        similarities used as they are (per-key form).
+        Frame-to-key similarities of the main part, shapes (F, K * candidates): the starting
+        points (joint form) or the similarities used as they are (per-key form).
     opts : WeightOptions
 
     Returns
     -------
     Fit
+
+    Notes
+    -----
+    With several parts the character is fitted as a whole: one similarity and one weight vector
+    per band for all parts, each part with its own start shift; the parts' means relative to the
+    character's mean count as shape (in the first band). ``nearest`` and the per-key form use the
+    main part alone.
     """
     v = np.asarray(frames, dtype=complex)
     s_keys = np.asarray(keys, dtype=complex)
-    f, n = v.shape
+    if v.ndim == 2:
+        v = v[:, None, :]
+    if s_keys.ndim == 2:
+        s_keys = s_keys[:, None, :]
+    f, parts, n = v.shape
     k = s_keys.shape[0]
     edges = tuple(opts.band_edges) if opts.band_edges else default_band_edges(n)
     edges = tuple(e for e in edges if e < n // 2) + (n // 2,)
@@ -193,78 +225,99 @@ def fit_weights(
         raise ValueError(f"unknown weight method {method!r}")
     nb = len(edges) if method == "multiscale" else 1
     bidx_fit = bidx if method == "multiscale" else np.where(bidx >= 0, 0, -1)
+    out_edges = edges if nb > 1 else (n // 2,)
     rows = np.arange(f)
 
     if method == "nearest" or not opts.joint:
         similarity = similarity.best_per_key()
-    if method == "nearest":
+        v1, k1 = v[:, 0], s_keys[:, 0]
+        vc = v1.copy()
+        vc[:, 0] = 0
+        kc = k1.copy()
+        kc[:, 0] = 0
         best = np.argmin(similarity.residual, axis=1)
+        common = np.repeat(similarity.shift[rows, best][:, None], k, 1)
+    if method == "nearest":
         w = np.zeros((f, 1, k))
         w[rows, 0, best] = 1.0
         sc = np.repeat(similarity.scale[rows, best][:, None], k, 1)
         tr = np.repeat(similarity.translation[rows, best][:, None], k, 1)
-        sh = np.repeat(similarity.shift[rows, best][:, None], k, 1)
-        model = sc[:, :1] * shift(s_keys[best], sh[:, 0])
-        return Fit(w, (n // 2,), sc, tr, sh, _rel_error(v, model))
-
-    vc = v.copy()
-    vc[:, 0] = 0
-    kc = s_keys.copy()
-    kc[:, 0] = 0
+        model = sc[:, :1] * shift(k1[best], common[:, 0])
+        return Fit(w, (n // 2,), sc, tr, common, _rel_error(v1, model))
 
     if not opts.joint:
         # the keys are registered to one another, so the frame has one start point for all of
         # them: take the best-fitting key's shift, keep each key's own rotation and scale
-        best = np.argmin(similarity.residual, axis=1)
-        common = np.repeat(similarity.shift[rows, best][:, None], k, 1)
-        similarity = SimilarityFit(similarity.scale, similarity.translation, common, similarity.residual)
-        posed = similarity.scale[..., None] * shift(kc[None], similarity.shift)  # (F, K, N)
+        posed = similarity.scale[..., None] * shift(kc[None], common)  # (F, K, N)
         g, a = _systems(posed, vc, bidx_fit, nb)
         w = _solve_bands(g, a, opts, method)
         model = blend(posed, w, bidx_fit, per_frame=True)
         model[:, 0] = 0
-        return Fit(w, edges if nb > 1 else (n // 2,), similarity.scale, similarity.translation,
-                   similarity.shift, _rel_error(v, model))
+        return Fit(w, out_edges, similarity.scale, similarity.translation, common, _rel_error(v1, model))
 
     if method == "multiscale" and (similarity.scale.shape[1] > 1 and opts.starts != 1):
         # choose the rigid motion with the stiffer single-band model: per-band freedom can make a
         # wrongly turned start look as good as the right one
         rigid = fit_weights(frames, keys, similarity, dataclasses.replace(opts, method="single"))
-        similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.shift, np.zeros((f, k)))
+        similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.part_shift[:, :1].repeat(k, 1),
+                                   np.zeros((f, k)))
         opts = dataclasses.replace(opts, starts=1)
+        start_part_shift = rigid.part_shift
+    else:
+        start_part_shift = None
 
-    # Alternation from every key's similarity (a local method: one start can land in the wrong
-    # basin when the keys differ a lot); the start whose fit leaves the least error wins.
+    # parts' means relative to the character's mean: shape, not translation
+    vr = v.copy()
+    vr[..., 0] -= v[..., 0].mean(axis=1, keepdims=True)
+    kr = s_keys.copy()
+    kr[..., 0] -= s_keys[..., 0].mean(axis=1, keepdims=True)
+    flat_idx = np.tile(bidx_fit, parts)
+    if parts > 1:
+        flat_idx[::n] = 0  # relative means join the coarsest band
+    kflat = kr.reshape(k, parts * n)
+
+    # Alternation from every start (a local method: one start can land in the wrong basin when
+    # the keys differ a lot); the start whose fit leaves the least error wins.
     n_starts = similarity.scale.shape[1]
     starts = min(n_starts, opts.starts) if opts.starts else n_starts
     order = np.argsort(similarity.residual, axis=1)[:, :starts]  # (F, S)
     s = similarity.scale[rows[:, None], order].ravel()
-    m = similarity.shift[rows[:, None], order].ravel()
-    vr = np.repeat(v, starts, axis=0)
-    vcr = np.repeat(vc, starts, axis=0)
+    m = np.repeat(similarity.shift[rows[:, None], order].ravel()[:, None], parts, 1)
+    vrr = np.repeat(vr, starts, axis=0)
+    if start_part_shift is not None:
+        m = np.repeat(start_part_shift, starts, axis=0)
+    elif parts > 1:
+        b0 = np.repeat(kr[None, 0], vrr.shape[0], axis=0)
+        s, m = _rigid_parts(vrr, b0, s, m)
     for it in range(opts.iterations + 1):
-        u = shift(vcr, -m) / s[:, None]
-        g, a = _systems(kc, u, bidx_fit, nb)
+        u = shift(vrr, -m) / s[:, None, None]
+        g, a = _systems(kflat, u.reshape(-1, parts * n), flat_idx, nb)
         w = _solve_bands(g, a, opts, method)
         if it == opts.iterations:
             break
-        b = blend(kc, w, bidx_fit)
-        refit = fourier_similarity(vr, b[:, None, :])
-        s = refit.scale[:, 0]
-        m = refit.shift[:, 0]
-    b = blend(s_keys, w, bidx_fit)
-    t = vr[:, 0] - s * b[:, 0]
-    b[:, 0] = 0
-    err = _rel_error(vr, s[:, None] * shift(b, m)).reshape(f, starts)
+        b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
+        if parts == 1:
+            refit = fourier_similarity(vrr[:, 0], b)
+            s, m = refit.scale[:, 0], refit.shift
+        else:
+            s, m = _rigid_parts(vrr, b, s, m)
+    b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
+    model = s[:, None, None] * shift(b, m)
+    d = vrr - model
+    den = np.sum(np.abs(vrr[..., 1:]) ** 2, axis=(-1, -2)) + np.sum(np.abs(vrr[..., 0]) ** 2, axis=-1)
+    err = (np.sum(np.abs(d) ** 2, axis=(-1, -2)) / np.where(den > 0, den, 1.0)).reshape(f, starts)
     pick = np.argmin(err, axis=1) + starts * rows
-    w, s, t, m = w[pick], s[pick], t[pick], m[pick]
+    w, s, m = w[pick], s[pick], m[pick]
+    mean_b = blend(s_keys[..., 0], w, np.zeros(parts, dtype=int)).mean(axis=1)
+    t = v[..., 0].mean(axis=1) - s * mean_b
     return Fit(
         w,
-        edges if nb > 1 else (n // 2,),
+        out_edges,
         np.repeat(s[:, None], k, 1),
         np.repeat(t[:, None], k, 1),
-        np.repeat(m[:, None], k, 1),
+        np.repeat(m[:, :1], k, 1),
         err[rows, pick - starts * rows],
+        m,
     )
 
 
@@ -323,16 +376,27 @@ def reparametrise(dense_frames: list[np.ndarray], model: np.ndarray) -> np.ndarr
 
 
 def model_contours(keys: np.ndarray, fit: Fit) -> np.ndarray:
-    """The fitted source model of each frame, as descriptors in frame coordinates (F, N).
+    """The fitted source model of each frame, as descriptors in frame coordinates.
 
     Parameters
     ----------
-    keys : complex ndarray, shape (K, N)
+    keys : complex ndarray, shape (K, N) or (K, P, N)
         Registered source key descriptors.
     fit : Fit
+
+    Returns
+    -------
+    complex ndarray, shape (F, N) or (F, P, N), like ``keys``
     """
     n = keys.shape[-1]
     bidx = band_index(n, fit.band_edges) if len(fit.band_edges) > 1 else np.where(band_index(n, (n // 2,)) >= 0, 0, -1)
+    if fit.part_shift is not None:
+        k3 = keys if keys.ndim == 3 else keys[:, None, :]
+        b = blend(k3, fit.weights, bidx)  # (F, P, N), means blended with the first band
+        s = fit.scale[:, 0]
+        model = s[:, None, None] * shift(b, fit.part_shift)
+        model[..., 0] += fit.translation[:, :1]
+        return model if keys.ndim == 3 else model[:, 0]
     kc = keys.copy()
     kc[:, 0] = 0
     posed = fit.scale[..., None] * shift(kc[None], fit.shift)

@@ -21,6 +21,7 @@ class OutPart:
     label: str
     contours: tuple  # complex ndarrays, each (N,)
     style: tuple = ()
+    closed: tuple = ()  # per contour; empty means all closed
 
 
 def _num(v: float, precision: int) -> str:
@@ -30,17 +31,19 @@ def _num(v: float, precision: int) -> str:
     return "0" if s in ("-0", "") else s
 
 
-def path_data(contours, precision: int = 3) -> str:
-    """Path data of closed polygons, one subpath each: ``M x,y x,y ... Z`` (implicit lineto).
+def path_data(contours, precision: int = 3, closed=()) -> str:
+    """Path data of polygons, one subpath each: ``M x,y x,y ... Z`` (implicit lineto; no ``Z``
+    where ``closed`` says a contour is open).
 
     Every polygon of N points gives the same command structure, so any two outputs of the same
     part interpolate in an ``<animate attributeName="d">`` (SVG 1.1 section 19.2.9).
     """
     out = []
-    for z in contours:
+    for i, z in enumerate(contours):
         xs = [_num(v, precision) for v in np.real(z)]
         ys = [_num(v, precision) for v in np.imag(z)]
-        out.append("M" + " ".join(f"{x},{y}" for x, y in zip(xs, ys)) + "Z")
+        end = "Z" if (not closed or closed[i]) else ""
+        out.append("M" + " ".join(f"{x},{y}" for x, y in zip(xs, ys)) + end)
     return "".join(out)
 
 
@@ -82,7 +85,7 @@ def frame_svg(page: Page, parts: list[OutPart], precision: int = 3) -> str:
     """The SVG text of one retargeted frame."""
     dwg = _drawing(page)
     for p in parts:
-        el = dwg.path(d=path_data(p.contours, precision), id=p.label)
+        el = dwg.path(d=path_data(p.contours, precision, p.closed), id=p.label)
         dwg.add(_styled(el, p.style))
     return dwg.tostring() + "\n"
 
@@ -108,7 +111,7 @@ def animation_svg(page: Page, frames: list[list[OutPart]], fps: float, precision
     else:
         times = ";".join(_num(i / count, 6) for i in range(count))
     for j, first in enumerate(frames[0]):
-        values = [path_data(fr[j].contours, precision) for fr in frames]
+        values = [path_data(fr[j].contours, precision, fr[j].closed) for fr in frames]
         if interpolate:
             values.append(values[0])
         el = _styled(dwg.path(d=values[0], id=first.label), first.style)
