@@ -11,7 +11,7 @@ import numpy as np
 
 from svgretarget.config import option
 from svgretarget.core.fourier import contour, descriptors
-from svgretarget.core.similarity import SimilarityFit, bbox_similarity, fourier_similarity
+from svgretarget.core.similarity import bbox_similarity, fourier_similarity
 from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise
 from svgretarget.pipeline import Job
 
@@ -100,8 +100,7 @@ class _Weights:
             model = contour(model_contours(keys, fit))  # (F, P, N)
             frames = np.stack([descriptors(reparametrise([d[p] for d in job.frame_dense], model[:, p]))
                                for p in range(model.shape[1])], axis=1)
-            start = SimilarityFit(fit.scale, fit.translation, fit.shift, np.zeros(fit.scale.shape))
-            fit = fit_weights(frames, keys, start, dataclasses.replace(opts, starts=1))
+            fit = fit_weights(frames, keys, None, opts, start=fit)
         return dataclasses.replace(job, fit=fit, frame_desc=frames)
 
 

@@ -98,14 +98,14 @@ def layered_svg(layers: list[tuple[str, list[str]]], width: float = 400, height:
 class Scenario:
     """A ground-truth case: keys, frames and the true retargeted outlines."""
 
-    source_keys: list
+    source_keys: list  # K outlines, or K lists of outlines with ``source_parts > 1``
     target_keys: list  # K lists of P outlines
     frames: list  # Frame per frame (outline drawn as constructed)
     truths: list  # per frame, list of P true target outlines
 
 
 def blob_scenario(keys: int = 3, frames: int = 12, seed: int = 0, parts: int = 1,
-                  deformation: float = 0.12) -> Scenario:
+                  deformation: float = 0.12, source_parts: int = 1) -> Scenario:
     """Smooth blob-like characters: source and target keys, random blends and similarities.
 
     Keys are one base outline with a few harmonics changed by up to ``deformation``, so that the
@@ -123,16 +123,29 @@ def blob_scenario(keys: int = 3, frames: int = 12, seed: int = 0, parts: int = 1
             out.append(blob(h, size=base_size, aspect=rng.uniform(0.8, 1.25)))
         return out
 
-    src = character(1.0, keys)
-    tgt_parts = [character(1.0 if p == 0 else 0.25, keys) for p in range(parts)]
-    offsets = [0] + [complex(*rng.uniform(-0.5, 0.5, 2)) for _ in range(parts - 1)]
-    tgt = [[tgt_parts[p][k] + offsets[p] for p in range(parts)] for k in range(keys)]
+    def assembly(count_parts):
+        # a body and smaller parts (eyes, patches) that move a little between keys
+        shapes = [character(1.0 if p == 0 else 0.25, keys) for p in range(count_parts)]
+        offsets = [np.zeros(keys)] + [complex(*rng.uniform(-0.5, 0.5, 2)) + rng.uniform(-0.15, 0.15, keys)
+                                      + 1j * rng.uniform(-0.15, 0.15, keys) for _ in range(count_parts - 1)]
+        return [[shapes[p][k] + offsets[p][k] for p in range(count_parts)] for k in range(keys)]
+
+    if source_parts == 1:
+        src = character(1.0, keys)
+        src_parts = [[z] for z in src]
+    else:
+        src_parts = assembly(source_parts)
+        src = src_parts
+    tgt = assembly(parts)
     out_frames, truths = [], []
     for _ in range(frames):
         w = rng.dirichlet(np.ones(keys))
         s = rng.uniform(0.5, 2.0) * np.exp(1j * rng.uniform(-np.pi, np.pi))
         t = complex(*rng.uniform(-5, 5, 2))
-        out_frames.append(make_frame(src, w, s, t))
+        out_frames.append(make_frame(src, w, s, t) if source_parts == 1 else
+                          Frame(w, complex(s), complex(t),
+                                [make_frame([kp[p] for kp in src_parts], w, s, t).outline
+                                 for p in range(source_parts)]))
         truths.append([make_frame([tk[p] for tk in tgt], w, s, t).outline for p in range(parts)])
     return Scenario(src, tgt, out_frames, truths)
 

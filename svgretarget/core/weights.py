@@ -182,8 +182,9 @@ def _rigid_parts(v, b, s, m, rounds: int = 3):
 def fit_weights(
     frames: np.ndarray,
     keys: np.ndarray,
-    similarity: SimilarityFit,
+    similarity: SimilarityFit | None,
     opts: WeightOptions = WeightOptions(),
+    start: Fit | None = None,
 ) -> Fit:
     """Capture the motion of frames as similarities and key weights.
 
@@ -197,6 +198,9 @@ def fit_weights(
         Frame-to-key similarities of the main part, shapes (F, K * candidates): the starting
         points (joint form) or the similarities used as they are (per-key form).
     opts : WeightOptions
+    start : Fit, optional
+        Joint form: start the alternation from this fit's similarity and part shifts alone
+        (``similarity`` is then not used), e.g. to refit after re-parametrising the frames.
 
     Returns
     -------
@@ -255,7 +259,11 @@ def fit_weights(
         model[:, 0] = 0
         return Fit(w, out_edges, similarity.scale, similarity.translation, common, _rel_error(v1, model))
 
-    if method == "multiscale" and (similarity.scale.shape[1] > 1 and opts.starts != 1):
+    if start is not None:
+        similarity = SimilarityFit(start.scale[:, :1], start.translation[:, :1], start.part_shift[:, :1],
+                                   np.zeros((f, 1)))
+        start_part_shift = start.part_shift
+    elif method == "multiscale" and (similarity.scale.shape[1] > 1 and opts.starts != 1):
         # choose the rigid motion with the stiffer single-band model: per-band freedom can make a
         # wrongly turned start look as good as the right one
         rigid = fit_weights(frames, keys, similarity, dataclasses.replace(opts, method="single"))
@@ -265,6 +273,8 @@ def fit_weights(
         start_part_shift = rigid.part_shift
     else:
         start_part_shift = None
+    if start_part_shift is not None:
+        opts = dataclasses.replace(opts, starts=1)
 
     # parts' means relative to the character's mean: shape, not translation
     vr = v.copy()

@@ -63,3 +63,27 @@ def test_per_key_form_and_constraints_run():
     assert np.allclose(w.sum(-1), 1)
     assert np.all(w >= 0) and np.all((w > 0).sum(-1) <= 2)
     assert WeightOptions().method == "multiscale"
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_multi_part_source_is_captured_as_a_whole(seed):
+    # a body whose eye and patch move between keys: the weights must explain the parts' moves
+    sc = blob_scenario(keys=3, frames=8, seed=seed, parts=3, source_parts=3)
+    rng = np.random.default_rng(seed)
+    frames = [[redraw(z, int(rng.integers(0, 4096)), bool(rng.integers(0, 2))) for z in f.outline]
+              for f in sc.frames]
+    job = capture_retarget(sc.source_keys, frames, sc.target_keys)
+    assert job.fit.part_shift.shape == (8, 3)
+    true_w = np.array([f.weights for f in sc.frames])
+    assert np.max(np.abs(job.fit.weights[:, 0] - true_w)) < 0.08
+    err = scenario_error(job.result, sc.truths)
+    assert err.mean() < 0.3, err
+
+
+def test_more_target_parts_than_source_all_move():
+    sc = blob_scenario(keys=3, frames=6, seed=8, parts=4)
+    job = capture_retarget(sc.source_keys, [f.outline for f in sc.frames], sc.target_keys)
+    assert job.result.shape[1] == 4
+    for p in range(4):
+        err = scenario_error(job.result[:, p:p + 1], [[t[p]] for t in sc.truths])
+        assert err.max() < 0.6, (p, err)
