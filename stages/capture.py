@@ -143,7 +143,7 @@ class Retarget:
     name = "retarget"
     Config = RetargetConfig
     requires = ("fit", "target_desc")
-    provides = ("result",)
+    provides = ("result", "result_desc")
 
     def __init__(self, config: RetargetConfig):
         self.config = config
@@ -152,4 +152,4 @@ class Retarget:
         from svgretarget.core.weights import retarget
 
         desc = retarget(job.target_desc, job.fit)
-        return dataclasses.replace(job, result=contour(desc, self.config.samples))
+        return dataclasses.replace(job, result=contour(desc, self.config.samples), result_desc=desc)

@@ -5,9 +5,10 @@ from __future__ import annotations
 import dataclasses
 import os
 from dataclasses import dataclass
-
+from typing import Literal
 
 from svgretarget.config import option
+from svgretarget.core.curves import hermite, segments_for
 from svgretarget.errors import InputError
 from svgretarget.io import manifest, svgread
 from svgretarget.io.svgout import OutPart, animation_svg, atomic_write, frame_svg
@@ -73,23 +74,38 @@ class Load:
 
 @dataclass(frozen=True)
 class WriteConfig:
+    curves: Literal["bezier", "polyline"] = option("bezier", "cubic Béziers fitted from the Fourier "
+                                                             "series, or the sampled polygons")
+    tolerance: float = option(0.1, "largest deviation of the Béziers from the retargeted outline, in "
+                                   "user units", min=1e-6)
     precision: int = option(3, "decimal places of coordinates", min=0, max=12)
     interpolate: bool = option(False, "tween the animation linearly between frames instead of "
                                       "holding each for 1/fps s")
 
 
-def output_parts(job: Job, frame: int) -> list[OutPart]:
-    """The target parts of one output frame, open contours cut back open."""
+def output_parts(job: Job, frame: int, segments: tuple | None = None) -> list[OutPart]:
+    """The target parts of one output frame, holes turned back and open paths cut open.
+
+    ``segments`` gives, per target contour, the number of Bézier segments; ``None`` writes the
+    sampled polygons.
+    """
     parts = []
     c = 0
     for part in job.target_layout:
         contours = []
         for is_closed, flip in zip(part.closed, part.reversed):
-            z = job.result[frame, c]
-            if not is_closed:  # open paths were traced out and back: the first half is the path
-                z = z[: z.shape[0] // 2 + 1]
-            elif flip:  # holes run the way they were drawn, so nonzero filling leaves them open
-                z = z[::-1]
+            if segments is None:
+                z = job.result[frame, c]
+                if not is_closed:  # open paths were traced out and back: the first half is the path
+                    z = z[: z.shape[0] // 2 + 1]
+                elif flip:  # holes run the way they were drawn, so nonzero filling leaves them open
+                    z = z[::-1]
+            else:
+                z = hermite(job.result_desc[frame, c], segments[c])
+                if not is_closed:
+                    z = z[: segments[c] // 2]
+                elif flip:
+                    z = z[::-1, ::-1]
             contours.append(z)
             c += 1
         parts.append(OutPart(part.label, tuple(contours), part.style, part.closed))
@@ -101,7 +117,7 @@ class Write:
 
     name = "write"
     Config = WriteConfig
-    requires = ("result", "page", "target_layout")
+    requires = ("result", "result_desc", "page", "target_layout")
     provides = ("written",)
 
     def __init__(self, config: WriteConfig):
@@ -112,7 +128,13 @@ class Write:
         prec = self.config.precision
         count = job.result.shape[0]
         numbers = job.frame_numbers or tuple(range(1, count + 1))
-        frames = [output_parts(job, i) for i in range(count)]
+        segments = None
+        if self.config.curves == "bezier":
+            # one segment count per contour for all frames: every keyframe of an animated d has
+            # the same command structure
+            segments = tuple(segments_for(job.result_desc[:, c], self.config.tolerance)
+                             for c in range(job.result_desc.shape[1]))
+        frames = [output_parts(job, i, segments) for i in range(count)]
         planned: dict[str, str] = {}
         if out.frames:
             if os.path.exists(out.frames) and not os.path.isdir(out.frames):

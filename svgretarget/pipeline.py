@@ -59,6 +59,7 @@ class Job:
     similarity: Any = None  # svgretarget.core.similarity.SimilarityFit
     fit: Any = None  # svgretarget.core.weights.Fit
     result: Any = None  # complex (F, P, M): retargeted target contours
+    result_desc: Any = None  # complex (F, P, N): their descriptors
     written: tuple = ()  # paths written
     log: tuple = ()  # (stage, seconds) per stage run
     progress: Callable | None = field(default=None, compare=False, repr=False)

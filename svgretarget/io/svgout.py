@@ -19,7 +19,7 @@ class OutPart:
     """One output path: its contours (closed polygons) and its style pairs."""
 
     label: str
-    contours: tuple  # complex ndarrays, each (N,)
+    contours: tuple  # per subpath: polygon (N,) or cubic Bézier control points (S, 4), complex
     style: tuple = ()
     closed: tuple = ()  # per contour; empty means all closed
 
@@ -32,19 +32,30 @@ def _num(v: float, precision: int) -> str:
 
 
 def path_data(contours, precision: int = 3, closed=()) -> str:
-    """Path data of polygons, one subpath each: ``M x,y x,y ... Z`` (implicit lineto; no ``Z``
-    where ``closed`` says a contour is open).
+    """Path data, one subpath per contour: a polygon ``(N,)`` as ``M x,y x,y ... Z`` (implicit
+    lineto), cubic Béziers ``(S, 4)`` as ``M P0 C P1 P2 P3 ...Z``; no ``Z`` where ``closed`` says
+    a contour is open.
 
     Every polygon of N points gives the same command structure, so any two outputs of the same
     part interpolate in an ``<animate attributeName="d">`` (SVG 1.1 section 19.2.9).
     """
     out = []
     for i, z in enumerate(contours):
-        xs = [_num(v, precision) for v in np.real(z)]
-        ys = [_num(v, precision) for v in np.imag(z)]
+        z = np.asarray(z)
         end = "Z" if (not closed or closed[i]) else ""
-        out.append("M" + " ".join(f"{x},{y}" for x, y in zip(xs, ys)) + end)
+        if z.ndim == 2:  # Béziers: M P0 C P1 P2 P3 P1 P2 P3 ... (C repeats implicitly)
+            pts = np.concatenate([z[:1, 0], z[:, 1:].ravel()])
+            xy = _pairs(pts, precision)
+            out.append("M" + xy[0] + "C" + " ".join(xy[1:]) + end)
+        else:
+            out.append("M" + " ".join(_pairs(z, precision)) + end)
     return "".join(out)
+
+
+def _pairs(z: np.ndarray, precision: int) -> list[str]:
+    xs = [_num(v, precision) for v in np.real(z)]
+    ys = [_num(v, precision) for v in np.imag(z)]
+    return [f"{x},{y}" for x, y in zip(xs, ys)]
 
 
 def atomic_write(path: str, text: str) -> None:
