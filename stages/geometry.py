@@ -89,13 +89,17 @@ class Sample:
     Config = SampleConfig
     requires = ("source_keys", "target_keys", "frames")
     provides = ("source_samples", "frame_samples", "frame_dense", "target_samples", "target_layout",
-                "frame_numbers", "skipped")
+                "frame_numbers", "frame_labels", "skipped")
 
     def __init__(self, config: SampleConfig):
         self.config = config
 
     def __call__(self, job: Job) -> Job:
         n = self.config.samples
+        job = self._target(job, n)
+        return job if job.source_keys is None else self._source(job, n)
+
+    def _source(self, job: Job, n: int) -> Job:
         names = job.spec.source.parts
         keys = job.source_keys.layers
         ref = _outlines(keys[0], names)
@@ -103,13 +107,14 @@ class Sample:
         main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
         ref = [ref[main]] + ref[:main] + ref[main + 1:]
         src = np.stack([[resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])] for d in keys])
-        dense, numbers, skipped = [], [], []
+        dense, numbers, labels, skipped = [], [], [], []
         for i, d in enumerate(job.frames):
             try:
                 if d.error:
                     raise InputError(d.error)
                 dense.append(tuple(_match(ref, _outlines(d, names), d, keys[0])))
                 numbers.append(i + 1)
+                labels.append(d.label)
             except InputError as exc:
                 if not job.spec.skip_bad_frames:
                     raise
@@ -118,6 +123,11 @@ class Sample:
         if not dense:
             raise InputError(f"{job.spec.source.frames}: no usable frames")
         frames = np.stack([[resample(z, n) for z in zs] for zs in dense])
+        return dataclasses.replace(job, source_samples=src, frame_samples=frames, frame_dense=tuple(dense),
+                                   frame_numbers=tuple(numbers), frame_labels=tuple(labels),
+                                   skipped=tuple(skipped))
+
+    def _target(self, job: Job, n: int) -> Job:
         paired = _pair_parts(job.target_keys.layers)
         layout = []
         for j, part in enumerate(paired[0]):
@@ -139,9 +149,7 @@ class Sample:
                     loop = _closed_loop(orient(z) if closed else z, closed)
                     tgt[k, c] = resample(loop, n)
                     c += 1
-        return dataclasses.replace(job, source_samples=src, frame_samples=frames, frame_dense=tuple(dense),
-                                   target_samples=tgt, target_layout=tuple(layout),
-                                   frame_numbers=tuple(numbers), skipped=tuple(skipped))
+        return dataclasses.replace(job, target_samples=tgt, target_layout=tuple(layout))
 
 
 @dataclass(frozen=True)
@@ -165,13 +173,15 @@ class Register:
         ref = self.config.reference - 1
         if ref >= k:
             raise InputError(f"register.reference: {ref + 1} is past the last key ({k})")
-        src = descriptors(job.source_samples)
-        for p in range(src.shape[1]):
-            src[:, p], _ = register_keys(src[:, p], ref)
         tgt = descriptors(job.target_samples)
         closed = [c for part in job.target_layout for c in part.closed]
         for p, is_closed in enumerate(closed):
             if is_closed:  # open paths keep their start: it is a real correspondence
                 tgt[:, p], _ = register_keys(tgt[:, p], ref)
+        if job.source_samples is None:  # applying a saved motion: the target alone
+            return dataclasses.replace(job, target_desc=tgt)
+        src = descriptors(job.source_samples)
+        for p in range(src.shape[1]):
+            src[:, p], _ = register_keys(src[:, p], ref)
         return dataclasses.replace(job, source_desc=src, frame_desc=descriptors(job.frame_samples),
                                    target_desc=tgt)

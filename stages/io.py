@@ -10,9 +10,11 @@ from typing import Literal
 from svgretarget.config import option
 from svgretarget.core.curves import hermite, segments_for
 from svgretarget.errors import InputError
-from svgretarget.io import manifest, svgread
-from svgretarget.io.svgout import OutPart, animation_svg, atomic_write, frame_svg
-from svgretarget.pipeline import Job
+from svgretarget import __version__
+from svgretarget.io import manifest, motion, svgread
+from svgretarget.io.provenance import capture_digest, output_digest
+from svgretarget.io.svgout import OutPart, animation_svg, atomic_write, frame_svg, layered_svg, metadata
+from svgretarget.pipeline import Job, output_steps, settings, split_capture
 
 
 @dataclass(frozen=True)
@@ -48,8 +50,11 @@ class Load:
     def __call__(self, job: Job) -> Job:
         spec = job.spec
         hidden = self.config.include_hidden_layers
+        tgt = svgread.read_layers(spec.target.keys, hidden)
+        if spec.source is None:  # applying a saved motion: the target alone
+            return dataclasses.replace(job, target_keys=tgt)
         src = svgread.read_layers(spec.source.keys, hidden)
-        tgt = _pair_keys(src, svgread.read_layers(spec.target.keys, hidden))
+        tgt = _pair_keys(src, tgt)
         tolerant = spec.skip_bad_frames
         files = svgread.frame_files(spec.source.frames)
         if files is None:
@@ -112,12 +117,29 @@ def output_parts(job: Job, frame: int, segments: tuple | None = None) -> list[Ou
     return parts
 
 
+def capture_digest_of(spec) -> str:
+    """Digest of a job's capture: source files and the options of every stage up to the weights."""
+    before, _ = split_capture(spec)
+    return capture_digest(spec.source.keys, spec.source.frames,
+                          settings(before) + [f"parts={spec.source.parts!r}"])
+
+
+def motion_of(job: Job) -> motion.Motion:
+    """The captured motion of a job, ready to save."""
+    numbers = job.frame_numbers or tuple(range(1, job.fit.weights.shape[0] + 1))
+    labels = job.frame_labels or tuple(f"frame {n}" for n in numbers)
+    keys = tuple(d.label for d in job.source_keys.layers) if job.source_keys else ()
+    return motion.Motion(job.fit, keys, labels, numbers, job.page,
+                         job.capture_digest or capture_digest_of(job.spec), job.target_desc.shape[-1]
+                         if job.target_desc is not None else job.frame_desc.shape[-1])
+
+
 class Write:
-    """Write ``frame-0001.svg`` ... into ``output.frames`` and the animation to ``output.animation``."""
+    """Write the frames, the animation, the layered file and the motion the job asks for."""
 
     name = "write"
     Config = WriteConfig
-    requires = ("result", "result_desc", "page", "target_layout")
+    requires = ("result", "result_desc", "page", "target_layout", "fit")
     provides = ("written",)
 
     def __init__(self, config: WriteConfig):
@@ -135,32 +157,43 @@ class Write:
             segments = tuple(segments_for(job.result_desc[:, c], self.config.tolerance)
                              for c in range(job.result_desc.shape[1]))
         frames = [output_parts(job, i, segments) for i in range(count)]
-        planned: dict[str, str] = {}
+        planned: list[str] = []
         if out.frames:
             if os.path.exists(out.frames) and not os.path.isdir(out.frames):
                 raise InputError(f"output.frames: {out.frames} exists and is not a folder")
-            for i, num in enumerate(numbers):
-                planned[os.path.join(out.frames, f"frame-{num:04d}.svg")] = ""
-        if out.animation:
-            if os.path.isdir(out.animation):
-                raise InputError(f"output.animation: {out.animation} is a folder, expected a file name")
-            planned[out.animation] = ""
+            planned += [os.path.join(out.frames, f"frame-{num:04d}.svg") for num in numbers]
+        for key in ("animation", "layered", "motion"):
+            path = getattr(out, key)
+            if path and os.path.isdir(path):
+                raise InputError(f"output.{key}: {path} is a folder, expected a file name")
+            if path:
+                planned.append(path)
         # refuse before writing anything, so a refused run changes nothing
-        manifest.check(list(planned), job.spec.force)
+        manifest.check(planned, job.spec.force)
+        meta = metadata(__version__, self.digest(job))
         written: list[str] = []
         by_folder: dict[str, dict[str, bytes]] = {}
-        paths = list(planned)
         for i, parts in enumerate(frames if out.frames else []):
-            text = frame_svg(job.page, parts, prec)
-            self._put(paths[i], text, by_folder, written)
+            self._put(planned[i], frame_svg(job.page, parts, prec, meta), by_folder, written)
             job.tick("write", i + 1, count)
+        labels = list(job.frame_labels) or [f"frame {n}" for n in numbers]
         if out.animation:
-            text = animation_svg(job.page, frames, out.fps, prec, self.config.interpolate)
+            text = animation_svg(job.page, frames, out.fps, prec, self.config.interpolate, meta)
             self._put(out.animation, text, by_folder, written)
+        if out.layered:
+            self._put(out.layered, layered_svg(job.page, frames, labels, prec, meta), by_folder, written)
+        if out.motion:
+            self._put(out.motion, motion.to_json(motion_of(job)), by_folder, written)
         frames_dir = os.path.abspath(out.frames) if out.frames else None
         for folder, files in by_folder.items():
             manifest.record(folder, files, "frame-" if folder == frames_dir else None)
         return dataclasses.replace(job, written=tuple(written))
+
+    def digest(self, job: Job) -> str:
+        """The job digest written into every output's metadata."""
+        extra = [f"fps={job.spec.output.fps!r}"]
+        return output_digest(job.capture_digest or capture_digest_of(job.spec), job.spec.target.keys,
+                             settings(output_steps(job.spec)) + extra)
 
     @staticmethod
     def _put(path: str, text: str, by_folder: dict, written: list) -> None:

@@ -130,6 +130,119 @@ def retarget(
 
 
 @app.command()
+def capture(
+    inputs: List[str] = typer.Argument(..., metavar="JOB.yaml | SOURCE_KEYS FRAMES",
+                                       help="A job file, or the source keys and frames."),
+    out: str = typer.Option(..., "--out", "-o", help="The motion file (JSON) to write."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+    force: bool = FORCE,
+    skip_bad_frames: bool = SKIP,
+):
+    """Capture the source motion into a JSON file, to apply to any target later."""
+    import dataclasses
+
+    from .config import load_job, parse_job
+    from .io import manifest, motion
+    from .pipeline import run_from, split_capture, Job
+
+    try:
+        if len(inputs) == 1 and inputs[0].lower().endswith((".yaml", ".yml")):
+            spec = load_job(inputs[0])
+        elif len(inputs) == 2:
+            spec = parse_job({"source": {"keys": inputs[0], "frames": inputs[1]},
+                              "target": {"keys": inputs[0]}, "output": {"motion": out}},
+                             os.getcwd(), "command line")
+        else:
+            raise typer.BadParameter("give a job file, or the source keys and the frames")
+        before, _ = split_capture(spec)
+        path = os.path.abspath(out)
+        spec = dataclasses.replace(spec, pipeline=before, force=force, skip_bad_frames=skip_bad_frames)
+        manifest.check([path], force)
+        bar = _Progress(quiet)
+        try:
+            job = run_from(Job(spec=spec, progress=bar))
+        finally:
+            bar.close()
+        from svgretarget.stages.io import motion_of
+
+        text = motion.to_json(motion_of(job))
+        from .io.svgout import atomic_write
+
+        atomic_write(path, text)
+        manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
+        for label, reason in job.skipped:
+            typer.echo(f"warning: skipped frame {label!r}: {reason}", err=True)
+        if not quiet:
+            typer.echo(f"captured {job.fit.weights.shape[0]} frames to {out}")
+    except SvgRetargetError as exc:
+        _fail(exc)
+
+
+@app.command()
+def apply(
+    motion_file: str = typer.Argument(..., metavar="MOTION.json", help="A motion saved by capture."),
+    target_keys: str = typer.Argument(..., help="SVG with the target in the source's key poses."),
+    out: Optional[str] = typer.Option(None, "--out", "-o", help="Folder for the frames."),
+    animation: Optional[str] = typer.Option(None, "--animation", help="Also write one animated SVG."),
+    layered: Optional[str] = typer.Option(None, "--layered", help="Also write one Inkscape file, a layer per frame."),
+    fps: float = typer.Option(12.0, "--fps", help="Frames per second of the animation."),
+    precision: int = typer.Option(3, "--precision", help="Decimal places of coordinates."),
+    polyline: bool = typer.Option(False, "--polyline", help="Write polygons instead of Béziers."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+    force: bool = FORCE,
+):
+    """Retarget a saved motion onto a target, without capturing again."""
+    from .config import parse_job
+    from .io import motion
+    from .pipeline import Job, run_from
+
+    try:
+        mo = motion.load(motion_file)
+        data = {"source": {"keys": "-", "frames": "-"}, "target": {"keys": target_keys},
+                "output": {"frames": out, "animation": animation, "layered": layered, "fps": fps},
+                "pipeline": ["load", {"use": "sample", "with": {"samples": mo.samples}}, "register",
+                             "retarget", {"use": "write", "with": {"precision": precision,
+                                                                   "curves": "polyline" if polyline else "bezier"}}]}
+        import dataclasses
+
+        from .pipeline import StageRegistry
+
+        spec = parse_job(data, os.getcwd(), "command line", check=False)
+        spec = dataclasses.replace(spec, source=None, force=force)
+        job = Job(spec=spec, fit=mo.fit, page=mo.page, frame_numbers=mo.frame_numbers,
+                  frame_labels=mo.frame_labels, capture_digest=mo.digest, progress=_Progress(quiet))
+        job = run_from(_keys_like(job, mo, motion_file, StageRegistry.installed()))
+        if not quiet:
+            n = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))
+            typer.echo(f"wrote {n} frames" + "".join(f", {p}" for p in job.written
+                                                    if not os.path.basename(p).startswith("frame-")))
+    except SvgRetargetError as exc:
+        _fail(exc)
+
+
+def _keys_like(job, mo, motion_file, registry):
+    """Load the target first, so its keys can be checked against (and ordered like) the motion's."""
+    import dataclasses
+
+    from .errors import InputError
+    from .io.svgread import Document
+
+    load = registry.get("load")(job.spec.pipeline[0].config)
+    job = load(job)
+    layers = job.target_keys.layers
+    if len(layers) != len(mo.keys):
+        raise InputError(f"key count mismatch: {motion_file} was captured with {len(mo.keys)} key poses, "
+                         f"{job.spec.target.keys} has {len(layers)}")
+    labels = [d.label for d in layers]
+    if set(labels) == set(mo.keys) and len(set(labels)) == len(labels) and labels != list(mo.keys):
+        by = {d.label: d for d in layers}
+        job = dataclasses.replace(job, target_keys=Document(job.target_keys.path, job.target_keys.page,
+                                                             tuple(by[k] for k in mo.keys)))
+    rest = dataclasses.replace(job.spec, pipeline=job.spec.pipeline[1:])
+    return dataclasses.replace(job, spec=rest)
+
+
+@app.command()
 def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml")):
     """Check a job file without running it."""
     from .config import load_job

@@ -179,7 +179,9 @@ class TargetSpec:
 @dataclass(frozen=True)
 class OutputSpec:
     frames: str | None = option(None, "folder for frame-0001.svg, frame-0002.svg, ...")
-    animation: str | None = option(None, "file for one animated SVG")
+    animation: str | None = option(None, "file for one animated SVG (SMIL)")
+    layered: str | None = option(None, "file for one Inkscape SVG with a layer per frame")
+    motion: str | None = option(None, "file for the captured motion (JSON), to apply to other targets")
     fps: float = option(12.0, "frames per second of the animation", min=0.001)
 
 
@@ -195,7 +197,7 @@ class StageSpec:
 class JobSpec:
     """A validated job. Paths are absolute (relative ones resolved against the YAML's folder)."""
 
-    source: SourceSpec
+    source: SourceSpec | None  # None when a saved motion is applied
     target: TargetSpec
     output: OutputSpec
     pipeline: tuple
@@ -222,7 +224,8 @@ def _abs(base: str, p: str | None) -> str | None:
     return p if os.path.isabs(p) else os.path.normpath(os.path.join(base, p))
 
 
-def parse_job(data, base_dir: str = ".", source: str | None = None, registry=None) -> JobSpec:
+def parse_job(data, base_dir: str = ".", source: str | None = None, registry=None,
+              check: bool = True) -> JobSpec:
     """Validate a job mapping (as loaded from YAML) into a :class:`JobSpec`.
 
     Raises
@@ -253,8 +256,8 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
     if "target" not in top:
         errors.append("target: required key is missing")
     out = build(OutputSpec, top.get("output") or {}, "output", errors)
-    if out is not None and out.frames is None and out.animation is None:
-        errors.append("output: nothing to write: give output.frames, output.animation or both")
+    if out is not None and not (out.frames or out.animation or out.layered or out.motion):
+        errors.append("output: nothing to write: give output.frames, animation, layered or motion")
     steps = []
     items = DEFAULT_PIPELINE if raw_pipeline is None else raw_pipeline
     if not isinstance(items, (list, tuple)) or not items:
@@ -282,11 +285,13 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
     base = os.path.abspath(base_dir)
     src = dataclasses.replace(src, keys=_abs(base, src.keys), frames=_abs(base, src.frames))
     tgt = dataclasses.replace(tgt, keys=_abs(base, tgt.keys))
-    out = dataclasses.replace(out, frames=_abs(base, out.frames), animation=_abs(base, out.animation))
+    out = dataclasses.replace(out, frames=_abs(base, out.frames), animation=_abs(base, out.animation),
+                              layered=_abs(base, out.layered), motion=_abs(base, out.motion))
     job = JobSpec(src, tgt, out, tuple(steps), base)
-    from .pipeline import check_order
+    if check:
+        from .pipeline import check_order
 
-    check_order(job, registry, source)
+        check_order(job, registry, source)
     return job
 
 

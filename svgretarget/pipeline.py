@@ -46,6 +46,8 @@ class Job:
     target_keys: Any = None  # Document
     frames: tuple = ()  # Drawing per frame
     frame_numbers: tuple = ()  # 1-based source number of each frame kept (others were skipped)
+    frame_labels: tuple = ()  # label of each frame kept
+    capture_digest: str = ""  # of the capture's inputs and settings (set when a motion is applied)
     skipped: tuple = ()  # (frame label, reason) of frames skipped
     page: Any = None  # Page of the source frames
     source_samples: Any = None  # complex (K, N): the driving contour of each source key
@@ -189,6 +191,32 @@ def check_order(spec, registry: StageRegistry, source: str | None = None) -> Non
         have.update(cls.provides)
     if errors:
         raise ConfigError(errors, source)
+
+
+def split_capture(spec, registry: StageRegistry | None = None) -> tuple[tuple, tuple]:
+    """The pipeline cut after the last stage that provides ``fit``: (capture, retarget-and-write)."""
+    registry = registry or StageRegistry.installed()
+    cut = 0
+    for i, step in enumerate(spec.pipeline):
+        if "fit" in registry.get(step.use).provides:
+            cut = i + 1
+    return tuple(spec.pipeline[:cut]), tuple(spec.pipeline[cut:])
+
+
+def output_steps(spec, registry: StageRegistry | None = None) -> tuple:
+    """The stages that turn a captured motion into outputs: from the first that needs ``fit``
+    without providing it (``retarget``) on. The same for a run and for applying a saved motion."""
+    registry = registry or StageRegistry.installed()
+    for i, step in enumerate(spec.pipeline):
+        cls = registry.get(step.use)
+        if "fit" in cls.requires and "fit" not in cls.provides:
+            return tuple(spec.pipeline[i:])
+    return ()
+
+
+def settings(steps) -> list[str]:
+    """Canonical text of stages and their options, for digests."""
+    return [f"{s.use}={s.config!r}" for s in steps]
 
 
 def run(spec, registry: StageRegistry | None = None, progress: Callable | None = None) -> Job:

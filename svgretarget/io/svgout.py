@@ -92,17 +92,53 @@ def _styled(el, style):
     return el
 
 
-def frame_svg(page: Page, parts: list[OutPart], precision: int = 3) -> str:
+def metadata(version: str, digest: str) -> str:
+    """A ``<metadata>`` element naming the tool version and the job digest (SVG 1.1 section 21)."""
+    return (f'<metadata><svgretarget:run xmlns:svgretarget="urn:svgretarget:1" version="{version}" '
+            f'job="{digest}" /></metadata>')
+
+
+def _finish(dwg, meta: str | None) -> str:
+    # svgwrite opens every document with an empty <defs />; metadata takes its place
+    text = dwg.tostring()
+    return text.replace("<defs />", meta or "", 1) + "\n"
+
+
+def _paths(dwg, parent, parts: list[OutPart], precision: int, suffix: str = "") -> None:
+    for p in parts:
+        el = dwg.path(d=path_data(p.contours, precision, p.closed), id=p.label + suffix)
+        parent.add(_styled(el, p.style))
+
+
+def frame_svg(page: Page, parts: list[OutPart], precision: int = 3, meta: str | None = None) -> str:
     """The SVG text of one retargeted frame."""
     dwg = _drawing(page)
-    for p in parts:
-        el = dwg.path(d=path_data(p.contours, precision, p.closed), id=p.label)
-        dwg.add(_styled(el, p.style))
-    return dwg.tostring() + "\n"
+    _paths(dwg, dwg, parts, precision)
+    return _finish(dwg, meta)
+
+
+INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+
+
+def layered_svg(page: Page, frames: list[list[OutPart]], labels: list[str], precision: int = 3,
+                meta: str | None = None) -> str:
+    """One Inkscape file, a layer per frame labelled like the source frame, all but the first
+    hidden (Inkscape's layers are ``<g inkscape:groupmode="layer">``)."""
+    dwg = _drawing(page)
+    dwg.attribs["xmlns:inkscape"] = INKSCAPE_NS
+    for i, (parts, label) in enumerate(zip(frames, labels)):
+        g = dwg.g(id=f"frame-{i + 1:04d}")
+        g.attribs["inkscape:groupmode"] = "layer"
+        g.attribs["inkscape:label"] = label
+        if i:
+            g.attribs["style"] = "display:none"
+        _paths(dwg, g, parts, precision, f"-{i + 1:04d}")
+        dwg.add(g)
+    return _finish(dwg, meta)
 
 
 def animation_svg(page: Page, frames: list[list[OutPart]], fps: float, precision: int = 3,
-                  interpolate: bool = False) -> str:
+                  interpolate: bool = False, meta: str | None = None) -> str:
     """One looping SVG animation: one path per target part, one ``d`` keyframe per frame.
 
     Parameters
@@ -132,4 +168,4 @@ def animation_svg(page: Page, frames: list[list[OutPart]], fps: float, precision
         anim.attribs["calcMode"] = "linear" if interpolate else "discrete"
         el.add(anim)
         dwg.add(el)
-    return dwg.tostring() + "\n"
+    return _finish(dwg, meta)

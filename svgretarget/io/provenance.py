@@ -1,0 +1,44 @@
+"""Digests that trace an output back to its job and inputs (written into ``<metadata>``).
+
+Paths do not count, contents do: the same job on the same files gives the same digest (and so
+the same bytes) wherever it runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+
+
+def _files(spec: str) -> list[str]:
+    from .svgread import frame_files
+
+    return frame_files(spec) or [spec]
+
+
+def _feed(h, path: str) -> None:
+    with open(path, "rb") as fh:
+        data = fh.read()
+    h.update(len(data).to_bytes(8, "little"))
+    h.update(data)
+
+
+def capture_digest(source_keys: str, frames: str, settings: list[str]) -> str:
+    """SHA-256 of the source keys, every frame file and the capture settings."""
+    h = hashlib.sha256(b"svgretarget capture 1\n")
+    for p in [source_keys] + _files(frames):
+        if os.path.isfile(p):
+            _feed(h, p)
+    for s in settings:
+        h.update(s.encode() + b"\n")
+    return "sha256:" + h.hexdigest()
+
+
+def output_digest(capture: str, target_keys: str, settings: list[str]) -> str:
+    """SHA-256 of a capture digest, the target keys and the retarget and output settings."""
+    h = hashlib.sha256(b"svgretarget output 1\n" + capture.encode() + b"\n")
+    if os.path.isfile(target_keys):
+        _feed(h, target_keys)
+    for s in settings:
+        h.update(s.encode() + b"\n")
+    return "sha256:" + h.hexdigest()
