@@ -128,3 +128,64 @@ def test_key_count_mismatch(hop, tmp_path):
     assert res.exit_code == 1
     assert "key count mismatch" in res.output and "source_keys.svg has 3" in res.output
     assert "target_keys.svg has 2" in res.output
+
+
+def test_capture_then_apply_gives_the_same_bytes_as_run(hop, tmp_path):
+    assert runner.invoke(app, ["run", "-q", str(hop / "job.yaml")]).exit_code == 0
+    res = runner.invoke(app, ["capture", str(hop / "job.yaml"), "-o", str(tmp_path / "m.json")])
+    assert res.exit_code == 0 and "captured 24 frames" in res.output
+    out = tmp_path / "applied"
+    res = runner.invoke(app, ["apply", str(tmp_path / "m.json"), str(hop / "target_keys.svg"), "-o", str(out),
+                              "--animation", str(out / "animation.svg"), "--precision", "2"])
+    assert res.exit_code == 0, res.output
+    for i in range(1, 25):
+        name = f"frame-{i:04d}.svg"
+        assert (out / name).read_bytes() == (hop / "out" / "frames" / name).read_bytes()
+    assert (out / "animation.svg").read_bytes() == (hop / "out" / "animation.svg").read_bytes()
+    # capture from the two files gives the same motion as the job
+    res = runner.invoke(app, ["capture", str(hop / "source_keys.svg"), str(hop / "source_frames.svg"),
+                              "-o", str(tmp_path / "m2.json")])
+    assert res.exit_code == 0
+    assert (tmp_path / "m2.json").read_text().split('"samples"')[1] == (tmp_path / "m.json").read_text().split('"samples"')[1]
+
+
+def test_metadata_traces_version_and_inputs(hop):
+    import re
+
+    from svgretarget import __version__
+
+    assert runner.invoke(app, ["run", "-q", str(hop / "job.yaml")]).exit_code == 0
+    text = (hop / "out" / "frames" / "frame-0001.svg").read_text()
+    meta = re.search(r'<metadata><svgretarget:run [^>]*version="([^"]+)" job="(sha256:[0-9a-f]{64})"', text)
+    assert meta and meta.group(1) == __version__
+    assert meta.group(2) in (hop / "out" / "animation.svg").read_text()
+    # another input, another digest
+    keys = hop / "target_keys.svg"
+    keys.write_text(keys.read_text().replace("fill:#222222", "fill:#222223"))
+    assert runner.invoke(app, ["run", "-q", "--force", str(hop / "job.yaml")]).exit_code == 0
+    text2 = (hop / "out" / "frames" / "frame-0001.svg").read_text()
+    assert meta.group(2) not in text2
+
+
+def test_layered_output_has_a_layer_per_frame(hop):
+    import xml.etree.ElementTree as ET
+
+    job = hop / "job.yaml"
+    job.write_text(job.read_text().replace("  fps: 12", "  fps: 12\n  layered: out/layered.svg"))
+    assert runner.invoke(app, ["run", "-q", str(job)]).exit_code == 0
+    ink = "{http://www.inkscape.org/namespaces/inkscape}"
+    root = ET.parse(hop / "out" / "layered.svg").getroot()
+    layers = [g for g in root if g.get(f"{ink}groupmode") == "layer"]
+    assert [g.get(f"{ink}label") for g in layers] == [f"frame {i:02d}" for i in range(1, 25)]
+    assert layers[0].get("style") is None and all(g.get("style") == "display:none" for g in layers[1:])
+    # read back as frames, it is the sequence itself
+    doc = read_layers(str(hop / "out" / "layered.svg"))
+    assert len(doc.layers) == 24 and len(doc.layers[3].parts) == 2
+
+
+def test_apply_checks_key_count(hop, tmp_path):
+    assert runner.invoke(app, ["capture", str(hop / "job.yaml"), "-o", str(tmp_path / "m.json")]).exit_code == 0
+    text = (hop / "target_keys.svg").read_text()
+    (hop / "t2.svg").write_text(text[: text.rindex('<g inkscape:groupmode')] + "</svg>\n")
+    res = runner.invoke(app, ["apply", str(tmp_path / "m.json"), str(hop / "t2.svg"), "-o", str(tmp_path / "o")])
+    assert res.exit_code == 1 and "key count mismatch" in res.output and "3 key poses" in res.output
