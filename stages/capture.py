@@ -65,6 +65,8 @@ class WeightsConfig:
     joint: bool = option(True, "one similarity per frame fitted jointly with the weights; false: "
                                "the paper's per-key similarities")
     iterations: int = option(4, "alternations of weights and similarity (joint form)", min=0)
+    starts: int = option(4, "joint form: the alternation starts from this many of the best-fitting "
+                            "(key, start point) candidates and keeps the best", min=1)
     reparametrise: int = option(2, "times the frame is resampled along the fitted blend and refitted "
                                    "(joint form)", min=0)
     regularize: float = option(0.05, "pull of each band toward the coarser band's weights", min=0.0)
@@ -89,7 +91,8 @@ class _Weights:
     def options(self) -> WeightOptions:
         c = self.config
         return WeightOptions(method=self.method, max_keys=c.J, nonneg=c.nonneg, regularize=c.regularize,
-                             joint=c.joint, iterations=c.iterations, solver=c.solver, band_edges=c.bands)
+                             joint=c.joint, iterations=c.iterations, solver=c.solver, band_edges=c.bands,
+                             starts=c.starts)
 
     def __call__(self, job: Job) -> Job:
         opts = self.options()

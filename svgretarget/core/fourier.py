@@ -61,8 +61,8 @@ def shift(a: np.ndarray, m: np.ndarray | float) -> np.ndarray:
     """
     a = np.asarray(a, dtype=complex)
     n = a.shape[-1]
-    phase = 2j * np.pi * frequencies(n) / n
-    return a * np.exp(phase * np.asarray(m, dtype=float)[..., None])
+    m = np.asarray(m, dtype=float)
+    return a * _phasors(np.broadcast_to(m, np.broadcast_shapes(a.shape[:-1], m.shape)), n)
 
 
 def trig_series(p: np.ndarray, m: np.ndarray) -> np.ndarray:
@@ -73,12 +73,10 @@ def trig_series(p: np.ndarray, m: np.ndarray) -> np.ndarray:
     p : complex ndarray, shape (..., N)
     m : ndarray, shape (...)
     """
-    n = p.shape[-1]
-    theta = 2 * np.pi * frequencies(n) / n
-    return np.sum(p * np.exp(1j * theta * m[..., None]), axis=-1)
+    return np.einsum("...w,...w->...", p, _phasors(np.asarray(m, dtype=float), p.shape[-1]))
 
 
-def best_shift(p: np.ndarray, mode: str = "abs", iterations: int = 5) -> tuple[np.ndarray, np.ndarray]:
+def best_shift(p: np.ndarray, mode: str = "abs", iterations: int = 3) -> tuple[np.ndarray, np.ndarray]:
     """Maximise ``Re c(m)`` or ``|c(m)|`` over real shifts ``m`` (see :func:`trig_series`).
 
     All integer shifts are scored at once by one inverse FFT; the best is then refined by Newton's
@@ -104,7 +102,7 @@ def best_shift(p: np.ndarray, mode: str = "abs", iterations: int = 5) -> tuple[n
     return m[..., 0], c[..., 0]
 
 
-def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: int = 5):
+def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: int = 3):
     """The ``count`` best local maxima of ``|c(m)|`` (or ``Re c(m)``), each refined.
 
     Several candidates matter where the score has rival peaks: a nearly symmetric outline fits a
@@ -132,7 +130,21 @@ def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: i
     return m, trig_series(p[..., None, :], m)
 
 
-def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: int = 5) -> np.ndarray:
+def _phasors(m: np.ndarray, n: int) -> np.ndarray:
+    """``exp(2j*pi*w*m/N)`` for the signed frequencies, shape ``m.shape + (n,)``, by powers
+    of one phasor (a complex product per entry instead of an exponential)."""
+    z = np.exp(2j * np.pi * np.asarray(m, dtype=float) / n)[..., None]
+    half = n // 2
+    pos = np.cumprod(np.broadcast_to(z, z.shape[:-1] + (half,)), axis=-1)  # z^1 .. z^(N//2)
+    top = (n + 1) // 2
+    out = np.empty(z.shape[:-1] + (n,), dtype=complex)
+    out[..., 0] = 1.0
+    out[..., 1:top] = pos[..., : top - 1]
+    out[..., top:] = np.conj(pos[..., :half])[..., ::-1]  # |z| = 1: z^-k = conj(z^k)
+    return out
+
+
+def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: int = 3) -> np.ndarray:
     """Newton's method on ``Re c(m)`` or ``|c(m)|^2`` from ``m0``, staying within one sample.
 
     Parameters
@@ -142,12 +154,14 @@ def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: i
     """
     n = p.shape[-1]
     theta = 2 * np.pi * frequencies(n) / n
+    p1 = p * (1j * theta)
+    p2 = p * (-(theta**2))
     m = np.asarray(m0, dtype=float).copy()
     for _ in range(iterations):
-        e = p * np.exp(1j * theta * m[..., None])
-        c = e.sum(-1)
-        c1 = (1j * theta * e).sum(-1)
-        c2 = (-(theta**2) * e).sum(-1)
+        e = _phasors(m, n)
+        c = np.einsum("...w,...w->...", p, e)
+        c1 = np.einsum("...w,...w->...", p1, e)
+        c2 = np.einsum("...w,...w->...", p2, e)
         if mode == "abs":
             g1 = 2 * np.real(np.conj(c) * c1)
             g2 = 2 * (np.abs(c1) ** 2 + np.real(np.conj(c) * c2))

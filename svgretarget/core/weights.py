@@ -95,20 +95,26 @@ class Fit:
 def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
     """Per-band normal equations of ``y ~ sum_i w_i x_i`` in real least squares.
 
-    x (K, N) or (F, K, N); y (F, N). Returns G (F, nb, K, K) and a (F, nb, K).
+    x (K, M) shared by all frames, or (F, K, M) per frame; y (F, M). Returns G (F, nb, K, K)
+    (a broadcast view when x is shared) and a (F, nb, K).
     """
     f = y.shape[0]
+    k = x.shape[-2]
+    a = np.empty((f, nb, k))
     if x.ndim == 2:
-        x = np.broadcast_to(x, (f,) + x.shape)
-    k = x.shape[1]
-    g = np.zeros((f, nb, k, k))
-    a = np.zeros((f, nb, k))
+        g = np.empty((nb, k, k))
+        for b in range(nb):
+            sel = bidx == b
+            xb = x[:, sel]
+            g[b] = (np.conj(xb) @ xb.T).real
+            a[:, b] = (y[:, sel] @ np.conj(xb).T).real
+        return np.broadcast_to(g, (f, nb, k, k)), a
+    g = np.empty((f, nb, k, k))
     for b in range(nb):
         sel = bidx == b
         xb = x[..., sel]
-        yb = y[:, sel]
         g[:, b] = np.einsum("fiw,fjw->fij", np.conj(xb), xb).real
-        a[:, b] = np.einsum("fiw,fw->fi", np.conj(xb), yb).real
+        a[:, b] = np.einsum("fiw,fw->fi", np.conj(xb), y[:, sel]).real
     return g, a
 
 
