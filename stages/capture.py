@@ -35,7 +35,7 @@ class Fourier:
 
     def __call__(self, job: Job) -> Job:
         return dataclasses.replace(job, similarity=fourier_similarity(job.frame_desc[:, 0], job.source_desc[:, 0],
-                                                                             self.config.candidates))
+                                                                             self.config.candidates, refine=1))
 
 
 @dataclass(frozen=True)

@@ -88,27 +88,27 @@ class WriteConfig:
                                       "holding each for 1/fps s")
 
 
-def output_parts(job: Job, frame: int, segments: tuple | None = None) -> list[OutPart]:
+def output_parts(job: Job, frame: int, curves: list | None = None) -> list[OutPart]:
     """The target parts of one output frame, holes turned back and open paths cut open.
 
-    ``segments`` gives, per target contour, the number of Bézier segments; ``None`` writes the
-    sampled polygons.
+    ``curves`` holds, per target contour, the Bézier control points of every frame
+    (F, S, 4); ``None`` writes the sampled polygons.
     """
     parts = []
     c = 0
     for part in job.target_layout:
         contours = []
         for is_closed, flip in zip(part.closed, part.reversed):
-            if segments is None:
+            if curves is None:
                 z = job.result[frame, c]
                 if not is_closed:  # open paths were traced out and back: the first half is the path
                     z = z[: z.shape[0] // 2 + 1]
                 elif flip:  # holes run the way they were drawn, so nonzero filling leaves them open
                     z = z[::-1]
             else:
-                z = hermite(job.result_desc[frame, c], segments[c])
+                z = curves[c][frame]
                 if not is_closed:
-                    z = z[: segments[c] // 2]
+                    z = z[: z.shape[0] // 2]
                 elif flip:
                     z = z[::-1, ::-1]
             contours.append(z)
@@ -150,13 +150,15 @@ class Write:
         prec = self.config.precision
         count = job.result.shape[0]
         numbers = job.frame_numbers or tuple(range(1, count + 1))
-        segments = None
+        curves = None
         if self.config.curves == "bezier":
             # one segment count per contour for all frames: every keyframe of an animated d has
             # the same command structure
-            segments = tuple(segments_for(job.result_desc[:, c], self.config.tolerance)
-                             for c in range(job.result_desc.shape[1]))
-        frames = [output_parts(job, i, segments) for i in range(count)]
+            curves = []
+            for c in range(job.result_desc.shape[1]):
+                desc = job.result_desc[:, c]
+                curves.append(hermite(desc, segments_for(desc, self.config.tolerance)))
+        frames = [output_parts(job, i, curves) for i in range(count)]
         planned: list[str] = []
         if out.frames:
             if os.path.exists(out.frames) and not os.path.isdir(out.frames):

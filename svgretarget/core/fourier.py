@@ -121,7 +121,9 @@ def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: i
         m0 = np.argmax(key, axis=-1)[..., None].astype(float)
     else:
         peak = (key >= np.roll(key, 1, -1)) & (key >= np.roll(key, -1, -1))
-        ranked = np.argsort(-np.where(peak, key, -np.inf), axis=-1)[..., :count]
+        score = np.where(peak, key, -np.inf)
+        top = np.argpartition(-score, count - 1, axis=-1)[..., :count]
+        ranked = np.take_along_axis(top, np.argsort(-np.take_along_axis(score, top, -1), axis=-1), -1)
         valid = np.take_along_axis(peak, ranked, -1)
         ranked = np.where(valid, ranked, ranked[..., :1])
         m0 = ranked.astype(float)

@@ -47,7 +47,8 @@ def _energy(a: np.ndarray) -> np.ndarray:
     return np.sum(np.abs(a[..., 1:]) ** 2, axis=-1)
 
 
-def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1) -> SimilarityFit:
+def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1,
+                       refine: int = 3) -> SimilarityFit:
     """Least-squares similarity of each key onto each frame, over all start-point shifts.
 
     Minimises ``||V - s * shift(S, m) - t||^2`` in the Fourier domain, with no point
@@ -64,6 +65,8 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
     candidates : int
         Keep this many rival start points per key (the best local maxima over the shift); the
         result then has shapes (F, K * candidates), key-major.
+    refine : int
+        Newton steps below a sample (1 is enough to rank candidates).
 
     Returns
     -------
@@ -78,7 +81,7 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
     sc = s_keys.copy()
     sc[..., 0] = 0
     # c(m) = sum conj(V) S e^{i theta m} = conj(<shift(S, m), V>)
-    m, c = shift_candidates(np.conj(vc)[:, None, :] * sc, candidates, mode="abs")  # (F, K, C)
+    m, c = shift_candidates(np.conj(vc)[:, None, :] * sc, candidates, mode="abs", iterations=refine)
     f, k = m.shape[:2]
     m, c = m.reshape(f, -1), c.reshape(f, -1)
     s_keys = np.repeat(s_keys, candidates, axis=1)

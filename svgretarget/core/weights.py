@@ -272,7 +272,8 @@ def fit_weights(
     elif method == "multiscale" and (similarity.scale.shape[1] > 1 and opts.starts != 1):
         # choose the rigid motion with the stiffer single-band model: per-band freedom can make a
         # wrongly turned start look as good as the right one
-        rigid = fit_weights(frames, keys, similarity, dataclasses.replace(opts, method="single"))
+        rigid = fit_weights(frames, keys, similarity,
+                            dataclasses.replace(opts, method="single", iterations=min(opts.iterations, 3)))
         similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.part_shift[:, :1].repeat(k, 1),
                                    np.zeros((f, k)))
         opts = dataclasses.replace(opts, starts=1)
@@ -313,7 +314,7 @@ def fit_weights(
             break
         b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
         if parts == 1:
-            refit = fourier_similarity(vrr[:, 0], b)
+            refit = fourier_similarity(vrr[:, 0], b, refine=2)
             s, m = refit.scale[:, 0], refit.shift
         else:
             s, m = _rigid_parts(vrr, b, s, m)

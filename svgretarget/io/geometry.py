@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import re
-import warnings
 
 import numpy as np
 
@@ -81,52 +80,18 @@ def path_to_polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, boo
     list of (points, closed)
         ``points`` is a complex array (M,) without the repeated end point of a closed subpath.
     """
-    from svgpathtools import parse_path
+    from .pathdata import polylines
 
     low = d.lower()
     if "nan" in low or "inf" in low:
         raise InputError(f"path data {d[:40]!r} has NaN or infinite numbers")
     try:
-        with warnings.catch_warnings():
-            # a zero-radius arc is a straight line (SVG 1.1 F.6.2); svgpathtools says so loudly
-            warnings.simplefilter("ignore", UserWarning)
-            path = parse_path(d)
-    except Exception as exc:  # svgpathtools raises bare ValueError/IndexError on bad data
-        raise InputError(f"cannot read path data {d[:40]!r}: {type(exc).__name__}") from None
-    try:
-        return _sample(path, density)
+        with np.errstate(all="ignore"):
+            return polylines(d, density)
     except InputError:
         raise
-    except Exception as exc:  # degenerate segments can fail deep inside svgpathtools
-        raise InputError(f"cannot sample path data {d[:40]!r}: {type(exc).__name__}") from None
-
-
-def _sample(path, density: int) -> list[tuple[np.ndarray, bool]]:
-    from svgpathtools import Line
-
-    out = []
-    for sub in path.continuous_subpaths():
-        if len(sub) == 0:
-            continue
-        ctrl = [np.abs(np.diff(np.array(seg.bpoints() if hasattr(seg, "bpoints") else [seg.start, seg.end]))).sum()
-                for seg in sub]
-        total = float(np.sum(ctrl)) or 1.0
-        pts = []
-        for seg, length in zip(sub, ctrl):
-            if isinstance(seg, Line):
-                pts.append(np.array([seg.start]))
-                continue
-            k = int(np.clip(np.ceil(density * length / total), 8, 4 * density))
-            pts.append(np.asarray(seg.point(np.arange(k) / k), dtype=complex))
-        z = np.concatenate(pts)
-        if not np.all(np.isfinite(z)):
-            raise InputError("path data gives NaN or infinite coordinates")
-        end = sub[-1].end
-        closed = abs(end - sub[0].start) <= 1e-9 * max(1.0, float(np.max(np.abs(z))))
-        if not closed:
-            z = np.append(z, end)
-        out.append((z, bool(closed)))
-    return out
+    except (ValueError, OverflowError, ZeroDivisionError) as exc:
+        raise InputError(f"cannot read path data {d[:40]!r}: {type(exc).__name__}") from None
 
 
 def _fmt(v: float) -> str:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from dataclasses import dataclass
 
@@ -31,6 +32,16 @@ def _num(v: float, precision: int) -> str:
     return "0" if s in ("-0", "") else s
 
 
+# trailing zeros of fixed-point numbers, a bare ".", and "-0"
+_ZEROS = re.compile(r"(\.\d*?)0+(?=[ ,CMZ]|$)")
+_DOT = re.compile(r"\.(?=[ ,CMZ]|$)")
+_NEGZERO = re.compile(r"(?<![\d.])-0(?=[ ,CMZ]|$)")
+
+
+def _compact(text: str) -> str:
+    return _NEGZERO.sub("0", _DOT.sub("", _ZEROS.sub(r"\1", text)))
+
+
 def path_data(contours, precision: int = 3, closed=()) -> str:
     """Path data, one subpath per contour: a polygon ``(N,)`` as ``M x,y x,y ... Z`` (implicit
     lineto), cubic Béziers ``(S, 4)`` as ``M P0 C P1 P2 P3 ...Z``; no ``Z`` where ``closed`` says
@@ -53,9 +64,11 @@ def path_data(contours, precision: int = 3, closed=()) -> str:
 
 
 def _pairs(z: np.ndarray, precision: int) -> list[str]:
-    xs = [_num(v, precision) for v in np.real(z)]
-    ys = [_num(v, precision) for v in np.imag(z)]
-    return [f"{x},{y}" for x, y in zip(xs, ys)]
+    # one formatting pass for the whole array, then the zeros trimmed by regex
+    xy = np.column_stack([np.real(z), np.imag(z)]).ravel()
+    fmt = f"%.{precision}f,%.{precision}f "
+    text = _compact((fmt * (xy.size // 2)) % tuple(xy.tolist()))
+    return text.split()
 
 
 def atomic_write(path: str, text: str) -> None:

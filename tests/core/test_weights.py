@@ -84,6 +84,9 @@ def test_more_target_parts_than_source_all_move():
     sc = blob_scenario(keys=3, frames=6, seed=8, parts=4)
     job = capture_retarget(sc.source_keys, [f.outline for f in sc.frames], sc.target_keys)
     assert job.result.shape[1] == 4
+    from svgretarget.core.metrics import bbox_diagonal, chamfer
+
     for p in range(4):
-        err = scenario_error(job.result[:, p:p + 1], [[t[p]] for t in sc.truths])
-        assert err.max() < 0.6, (p, err)
+        # each part's error, as a percentage of the whole character's diagonal
+        err = [100 * chamfer(r[p], t[p]) / bbox_diagonal(np.concatenate(t)) for r, t in zip(job.result, sc.truths)]
+        assert max(err) < 0.3, (p, err)
