@@ -12,7 +12,7 @@ import numpy as np
 from svgretarget.config import option
 from svgretarget.core.fourier import contour, descriptors
 from svgretarget.core.similarity import bbox_similarity, fourier_similarity
-from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise
+from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise_series
 from svgretarget.pipeline import Job
 
 
@@ -69,8 +69,13 @@ class WeightsConfig:
                             "(key, start point) candidates and keeps the best", min=1)
     reparametrise: int = option(2, "times the frame is resampled along the fitted blend and refitted "
                                    "(joint form)", min=0)
+    cutoff: int | None = option(None, "re-parametrisation measures arc length on the frame low-passed to "
+                                      "|frequency| <= cutoff (default N/8), so noise does not bend it", min=1)
     regularize: float = option(0.05, "pull of each band toward the coarser band's weights", min=0.0)
-    bands: tuple[int, ...] | None = option(None, "upper |frequency| of each band (default 1,2,3,4,8,16,...,N/2)")
+    growth: float = option(1.0, "the pull grows with frequency as (band's top |frequency|) ** growth: "
+                                "fine bands, where registration and noise errors are largest, "
+                                "stay closer to the coarse weights", min=0.0)
+    bands: tuple[int, ...] | None = option(None, "upper |frequency| of each band (default 1,2,4,8,...,N/2)")
     solver: Literal["enumerate", "quadprog"] = option("enumerate", "exact vectorised enumeration of "
                                                                   "supports, or quadprog per problem")
 
@@ -92,16 +97,16 @@ class _Weights:
         c = self.config
         return WeightOptions(method=self.method, max_keys=c.J, nonneg=c.nonneg, regularize=c.regularize,
                              joint=c.joint, iterations=c.iterations, solver=c.solver, band_edges=c.bands,
-                             starts=c.starts)
+                             starts=c.starts, growth=c.growth)
 
     def __call__(self, job: Job) -> Job:
         opts = self.options()
         keys, frames = job.source_desc, job.frame_desc
         fit = fit_weights(frames, keys, job.similarity, opts)
-        rounds = getattr(self.config, "reparametrise", 0) if opts.joint and job.frame_dense else 0
+        rounds = getattr(self.config, "reparametrise", 0) if opts.joint else 0
         for _ in range(rounds):
             model = contour(model_contours(keys, fit))  # (F, P, N)
-            frames = np.stack([descriptors(reparametrise([d[p] for d in job.frame_dense], model[:, p]))
+            frames = np.stack([descriptors(reparametrise_series(frames[:, p], model[:, p], self.config.cutoff))
                                for p in range(model.shape[1])], axis=1)
             fit = fit_weights(frames, keys, None, opts, start=fit)
         return dataclasses.replace(job, fit=fit, frame_desc=frames)

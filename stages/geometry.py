@@ -88,7 +88,7 @@ class Sample:
     name = "sample"
     Config = SampleConfig
     requires = ("source_keys", "target_keys", "frames")
-    provides = ("source_samples", "frame_samples", "frame_dense", "target_samples", "target_layout",
+    provides = ("source_samples", "frame_samples", "target_samples", "target_layout",
                 "frame_numbers", "frame_labels", "skipped")
 
     def __init__(self, config: SampleConfig):
@@ -123,7 +123,7 @@ class Sample:
         if not dense:
             raise InputError(f"{job.spec.source.frames}: no usable frames")
         frames = np.stack([[resample(z, n) for z in zs] for zs in dense])
-        return dataclasses.replace(job, source_samples=src, frame_samples=frames, frame_dense=tuple(dense),
+        return dataclasses.replace(job, source_samples=src, frame_samples=frames,
                                    frame_numbers=tuple(numbers), frame_labels=tuple(labels),
                                    skipped=tuple(skipped))
 

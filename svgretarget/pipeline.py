@@ -52,7 +52,6 @@ class Job:
     page: Any = None  # Page of the source frames
     source_samples: Any = None  # complex (K, N): the driving contour of each source key
     frame_samples: Any = None  # complex (F, N)
-    frame_dense: tuple = ()  # dense oriented polylines of the driving contour per frame
     target_samples: Any = None  # complex (K, P, N): every target contour in each key
     target_layout: tuple = ()  # PartLayout per target part
     source_desc: Any = None  # registered source key descriptors (K, N)

@@ -29,8 +29,9 @@ from .similarity import SimilarityFit, fourier_similarity
 
 
 def default_band_edges(n: int) -> tuple[int, ...]:
-    """Upper ``|w|`` of each band: ``+-1 .. +-4`` alone, then octaves up to ``N/2``."""
-    edges = [1, 2, 3, 4]
+    """Upper ``|w|`` of each band: ``+-1`` and ``+-2`` alone, then octaves (3..4, 5..8, ...) up
+    to ``N/2``."""
+    edges = [1, 2, 4]
     e = 8
     while e < n // 2:
         edges.append(e)
@@ -61,6 +62,7 @@ class WeightOptions:
     solver: str = "enumerate"
     band_edges: tuple[int, ...] | None = None
     starts: int | None = None  # joint form: how many of the best-fitting starts to keep
+    growth: float = 1.0  # the pull toward the coarser band grows as (band's top |w|) ** growth
 
 
 @dataclass(frozen=True)
@@ -118,7 +120,7 @@ def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
     return g, a
 
 
-def _solve_bands(g, a, opts: WeightOptions, method: str) -> np.ndarray:
+def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndarray:
     """Weights (F, B, K) from per-band systems; single collapses the bands into one."""
     f, nb, k, _ = g.shape
     kw = dict(max_keys=opts.max_keys, nonneg=opts.nonneg, solver=opts.solver)
@@ -128,7 +130,7 @@ def _solve_bands(g, a, opts: WeightOptions, method: str) -> np.ndarray:
     out = np.zeros((f, nb, k))
     prior = single
     for b in range(nb):
-        lam = opts.regularize * np.trace(g[:, b], axis1=1, axis2=2) / k
+        lam = opts.regularize * (1.0 if growth is None else growth[b]) * np.trace(g[:, b], axis1=1, axis2=2) / k
         gb = g[:, b] + lam[:, None, None] * np.eye(k)
         ab = a[:, b] + lam[:, None] * prior
         prior = solve_weights(gb, ab, **kw)
@@ -236,6 +238,7 @@ def fit_weights(
     nb = len(edges) if method == "multiscale" else 1
     bidx_fit = bidx if method == "multiscale" else np.where(bidx >= 0, 0, -1)
     out_edges = edges if nb > 1 else (n // 2,)
+    growth = np.asarray(edges, dtype=float) ** opts.growth
     rows = np.arange(f)
 
     if method == "nearest" or not opts.joint:
@@ -260,7 +263,7 @@ def fit_weights(
         # them: take the best-fitting key's shift, keep each key's own rotation and scale
         posed = similarity.scale[..., None] * shift(kc[None], common)  # (F, K, N)
         g, a = _systems(posed, vc, bidx_fit, nb)
-        w = _solve_bands(g, a, opts, method)
+        w = _solve_bands(g, a, opts, method, growth)
         model = blend(posed, w, bidx_fit, per_frame=True)
         model[:, 0] = 0
         return Fit(w, out_edges, similarity.scale, similarity.translation, common, _rel_error(v1, model))
@@ -309,7 +312,7 @@ def fit_weights(
     for it in range(opts.iterations + 1):
         u = shift(vrr, -m) / s[:, None, None]
         g, a = _systems(kflat, u.reshape(-1, parts * n), flat_idx, nb)
-        w = _solve_bands(g, a, opts, method)
+        w = _solve_bands(g, a, opts, method, growth)
         if it == opts.iterations:
             break
         b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
@@ -368,30 +371,6 @@ def retarget(target_keys: np.ndarray, fit: Fit) -> np.ndarray:
     return out
 
 
-def reparametrise(dense_frames: list[np.ndarray], model: np.ndarray) -> np.ndarray:
-    """Resample each frame with the arc-length spacing of its fitted model.
-
-    A blend of arc-length-sampled keys is not itself sampled by arc length, so a frame sampled
-    uniformly can never match it exactly (an error floor of a few tenths of a percent). Sampling
-    the frame where the model's samples fall, along its own outline, removes that mismatch.
-
-    Parameters
-    ----------
-    dense_frames : list of F complex ndarrays, shape (M_f,)
-        The frames as dense closed polylines, oriented, starting where their samples start.
-    model : complex ndarray, shape (F, N)
-        Fitted model contours in frame coordinates and frame parametrisation.
-
-    Returns
-    -------
-    complex ndarray, shape (F, N)
-    """
-    from .contour import arc_fraction, resample_at
-
-    frac = arc_fraction(model)
-    return np.stack([resample_at(d, fr) for d, fr in zip(dense_frames, frac)])
-
-
 def model_contours(keys: np.ndarray, fit: Fit) -> np.ndarray:
     """The fitted source model of each frame, as descriptors in frame coordinates.
 
@@ -420,3 +399,45 @@ def model_contours(keys: np.ndarray, fit: Fit) -> np.ndarray:
     model = blend(posed, fit.weights, bidx, per_frame=True)
     model[:, 0] = np.einsum("fk,fk->f", fit.weights[:, 0], fit.scale * keys[None, :, 0] + fit.translation)
     return model
+
+
+def reparametrise_series(frames: np.ndarray, model: np.ndarray, cutoff: int | None = None,
+                         oversample: int = 8) -> np.ndarray:
+    """Resample frames, given as descriptors, with the arc-length spacing of their fitted model.
+
+    Like :func:`reparametrise`, but arc length is measured on the frame's series low-passed to
+    ``|w| <= cutoff`` (default ``N/8``), so that noise on the outline does not bend the new
+    spacing, and the new samples are taken from the full series.
+
+    Parameters
+    ----------
+    frames : complex ndarray, shape (F, N)
+        Frame descriptors (from samples equally spaced in arc length).
+    model : complex ndarray, shape (F, N)
+        Fitted model contours in frame coordinates and parametrisation.
+
+    Returns
+    -------
+    complex ndarray, shape (F, N)
+        New frame samples.
+    """
+    from .contour import arc_fraction
+    from .fourier import contour, frequencies
+
+    f, n = frames.shape
+    cutoff = n // 8 if cutoff is None else cutoff
+    low = np.where(np.abs(frequencies(n)) <= cutoff, frames, 0)
+    m = n * oversample
+    dense_low = contour(low, m)  # (F, M)
+    dense = contour(frames, m)
+    frac_low = arc_fraction(dense_low)  # smooth arc fraction at u = j / M
+    target = arc_fraction(model)  # where the model's samples fall, (F, N)
+    u = np.arange(m + 1) / m
+    out = np.empty((f, n), dtype=complex)
+    for i in range(f):
+        fl = np.append(frac_low[i], 1.0)
+        ui = np.interp(target[i], fl, u)  # parameters whose smooth arc fraction is the model's
+        closed = np.append(dense[i], dense[i, :1])
+        pos = ui * m
+        out[i] = np.interp(pos, np.arange(m + 1), closed.real) + 1j * np.interp(pos, np.arange(m + 1), closed.imag)
+    return out

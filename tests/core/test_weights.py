@@ -10,7 +10,7 @@ from svgretarget.testing import blob_scenario, redraw, scenario_error
 
 def test_band_edges_cover_every_frequency_once():
     edges = default_band_edges(256)
-    assert edges[:4] == (1, 2, 3, 4) and edges[-1] == 128
+    assert edges[:4] == (1, 2, 4, 8) and edges[-1] == 128
     idx = band_index(256, edges)
     assert idx[0] == -1
     assert set(idx[1:]) == set(range(len(edges)))

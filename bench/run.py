@@ -1,0 +1,195 @@
+"""Ground-truth benchmark: accuracy and speed by case and method. Not part of the test suite.
+
+    python bench/run.py            # the full table (a few minutes on 2 cores)
+    python bench/run.py --quick    # fewer frames
+
+Prints a markdown table: mean and max symmetric chamfer error as % of the true target's
+bounding-box diagonal, capture speed (frames per second of sample .. retarget, in process), and
+peak traced memory; then the end-to-end timing of a 1000-frame job as a process, with a profile
+per stage. Cases are built in code with fixed seeds (svgretarget.testing and below).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+import tracemalloc
+
+import numpy as np
+
+from svgretarget.api import capture_retarget
+from svgretarget.core.contour import orient, resample
+from svgretarget.testing import (Scenario, bezier_path_data, blob, blob_scenario, layered_svg, make_frame,
+                                 redraw, scenario_error)
+
+METHODS = {
+    "nearest": dict(stages=("sample", "register", "fourier", "nearest", "retarget")),
+    "single": dict(stages=("sample", "register", "fourier", "single", "retarget")),
+    "paper (bbox, per key)": dict(stages=("sample", "register", "bbox", "multiscale", "retarget"),
+                                  options={"multiscale": {"joint": False}}),
+    "multiscale, joint": dict(stages=("sample", "register", "fourier", "multiscale", "retarget"),
+                              options={"multiscale": {"reparametrise": 0}}),
+    "default (joint + reparametrise)": dict(stages=("sample", "register", "fourier", "multiscale", "retarget")),
+}
+
+
+def limbs_outline(angles, lengths, n=4096, width=0.35):
+    """A round body with limbs: bumps of the radius at the given angles (radians)."""
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = np.ones(n)
+    for a, length in zip(angles, lengths):
+        d = np.angle(np.exp(1j * (t - a)))
+        r += length * np.exp(-0.5 * (d / width) ** 2)
+    return resample(orient(r * np.exp(1j * t)), n)
+
+
+def articulated(frames, seed, noise=0.0):
+    """Keys at limb angles; frames at angles in between (poses, not blends of the keys)."""
+    rng = np.random.default_rng(seed)
+    key_angles = [np.radians([30, 150, 250, 290]), np.radians([70, 110, 230, 310]), np.radians([10, 170, 270, 270])]
+    src_len, tgt_len = [0.8, 0.8, 0.6, 0.6], [1.1, 1.1, 0.4, 0.4]
+    src = [limbs_outline(a, src_len) for a in key_angles]
+    tgt = [[limbs_outline(a, tgt_len, width=0.25) * (1 + 0.2j)] for a in key_angles]
+    out, truths = [], []
+    for _ in range(frames):
+        w = rng.dirichlet(np.ones(3))
+        ang = sum(wi * a for wi, a in zip(w, key_angles))
+        s = rng.uniform(0.5, 2) * np.exp(1j * rng.uniform(-np.pi, np.pi))
+        tr = complex(*rng.uniform(-5, 5, 2))
+        z = s * limbs_outline(ang, src_len) + tr
+        if noise:
+            z = z + noise * abs(s) * (rng.normal(size=z.shape) + 1j * rng.normal(size=z.shape))
+        out.append(make_frame([z], [1.0], 1, 0))
+        truths.append([s * limbs_outline(ang, tgt_len, width=0.25) * (1 + 0.2j) + tr])
+    return Scenario(src, tgt, out, truths)
+
+
+def limb_blends(frames, seed):
+    """Bodies with limbs of changing length, frames as blends of the keys."""
+    rng = np.random.default_rng(seed)
+    angles = np.radians([40, 140, 250, 290])
+    lens = [[0.8, 0.5, 0.6, 0.6], [0.3, 0.9, 0.7, 0.2], [0.6, 0.6, 0.2, 0.9], [0.9, 0.2, 0.5, 0.5]]
+    src = [limbs_outline(angles, l) for l in lens]
+    tgt = [[limbs_outline(angles, [1.3 * x for x in l], width=0.25)] for l in lens]
+    out, truths = [], []
+    for _ in range(frames):
+        w = rng.dirichlet(np.ones(4))
+        s = rng.uniform(0.5, 2) * np.exp(1j * rng.uniform(-np.pi, np.pi))
+        t = complex(*rng.uniform(-5, 5, 2))
+        out.append(make_frame(src, w, s, t))
+        truths.append([make_frame([k[0] for k in tgt], w, s, t).outline])
+    return Scenario(src, tgt, out, truths)
+
+
+def noisy(scenario, sigma, seed):
+    rng = np.random.default_rng(seed)
+    frames = []
+    for f in scenario.frames:
+        z = f.outline + sigma * abs(f.scale) * (rng.normal(size=f.outline.shape) + 1j * rng.normal(size=f.outline.shape))
+        frames.append(make_frame([z], [1.0], 1, 0))
+    return Scenario(scenario.source_keys, scenario.target_keys, frames, scenario.truths)
+
+
+def cases(frames):
+    return {
+        "blobs, 3 keys": blob_scenario(keys=3, frames=frames, seed=1),
+        "blobs, 5 keys": blob_scenario(keys=5, frames=frames, seed=2),
+        "limbs (blends)": limb_blends(frames, 3),
+        "articulated poses": articulated(frames, 4),
+        "noisy frames (1%)": noisy(blob_scenario(keys=3, frames=frames, seed=5), 0.01, 5),
+        "multi-part target": blob_scenario(keys=3, frames=frames, seed=6, parts=3),
+    }
+
+
+def redrawn(scenario, seed):
+    """The frames drawn from random start points, directions and sample counts."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for f in scenario.frames:
+        z = f.outline if isinstance(f.outline, np.ndarray) else f.outline[0]
+        z = redraw(z, int(rng.integers(0, len(z))), bool(rng.integers(0, 2)))
+        out.append(resample(z, int(rng.integers(300, 5000))))
+    return out
+
+
+def measure(scenario, frames_in, method):
+    spec = METHODS[method]
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    job = capture_retarget(scenario.source_keys, frames_in, scenario.target_keys, spec["stages"], spec.get("options"))
+    dt = time.perf_counter() - t0
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    err = scenario_error(job.result, scenario.truths)
+    return err, len(frames_in) / dt, peak / 2**20, job
+
+
+def end_to_end(frames=1000, keys=6):
+    """A job of 1000 frames, K = 6, N = 256, run as a process: wall time and stage profile."""
+    sc = blob_scenario(keys=keys, frames=frames, seed=1)
+    rng = np.random.default_rng(1)
+    place = lambda z: 200 + 150j + 60 * z  # noqa: E731
+    with tempfile.TemporaryDirectory() as d:
+        with open(f"{d}/sk.svg", "w") as fh:
+            fh.write(layered_svg([(f"k{i}", [("body", bezier_path_data(place(z)))]) for i, z in enumerate(sc.source_keys)]))
+        with open(f"{d}/tk.svg", "w") as fh:
+            fh.write(layered_svg([(f"k{i}", [("body", bezier_path_data(place(z[0])))]) for i, z in enumerate(sc.target_keys)]))
+        with open(f"{d}/fr.svg", "w") as fh:
+            fh.write(layered_svg([(f"f{i}", [("body", bezier_path_data(place(redraw(
+                f.outline, int(rng.integers(0, 4096)), bool(rng.integers(0, 2))))))]) for i, f in enumerate(sc.frames)]))
+        with open(f"{d}/job.yaml", "w") as fh:
+            fh.write("source: {keys: sk.svg, frames: fr.svg}\ntarget: {keys: tk.svg}\n"
+                     "output: {frames: out, animation: anim.svg}\n")
+        exe = os.path.join(os.path.dirname(sys.executable), "svgretarget")
+        walls = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            subprocess.run([exe, "run", "-q", "--force", f"{d}/job.yaml"], check=True)
+            walls.append(time.perf_counter() - t0)
+        code = ("import time,json;t=time.perf_counter();from svgretarget.config import load_job;"
+                "from svgretarget.pipeline import run;j=run(load_job(%r));"
+                "print(json.dumps([[n,s] for n,s in j.log]))" % f"{d}/job.yaml")
+        import json
+
+        log = json.loads(subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                                        text=True).stdout)
+        size = os.path.getsize(f"{d}/fr.svg")
+    return walls, log, size
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--frames", type=int, default=None)
+    args = ap.parse_args()
+    frames = args.frames or (30 if args.quick else 100)
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"numpy {np.__version__}")
+    print(f"frames per case: {frames}; frames redrawn from random start points, directions and "
+          "sample counts\n")
+    print("| case | method | mean error % | max error % | capture fps | peak MiB |")
+    print("|---|---|---:|---:|---:|---:|")
+    for name, sc in cases(frames).items():
+        frames_in = redrawn(sc, 7)
+        for method in METHODS:
+            err, fps, peak, _ = measure(sc, frames_in, method)
+            print(f"| {name} | {method} | {err.mean():.3f} | {err.max():.3f} | {fps:.0f} | {peak:.0f} |")
+    # invariance: the same frames drawn twice differently
+    sc = blob_scenario(keys=3, frames=frames, seed=9)
+    a = measure(sc, redrawn(sc, 1), "default (joint + reparametrise)")[3].result
+    b = measure(sc, redrawn(sc, 2), "default (joint + reparametrise)")[3].result
+    inv = scenario_error(a, [list(r) for r in b])
+    print(f"\nredrawing invariance (blobs, 3 keys): mean {inv.mean():.4f} %, max {inv.max():.4f} % of the diagonal")
+    walls, log, size = end_to_end()
+    print(f"\nend to end, 1000 frames, K = 6, N = 256 ({size / 2**20:.1f} MiB of frames), as a process: "
+          f"{min(walls):.2f} s best of 3 ({', '.join(f'{w:.2f}' for w in walls)})")
+    print("stage profile (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
+
+
+if __name__ == "__main__":
+    main()
