@@ -23,9 +23,9 @@ import tracemalloc
 import numpy as np
 
 from svgretarget.api import capture_retarget
-from svgretarget.core.contour import orient, resample
-from svgretarget.testing import (Scenario, bezier_path_data, blob, blob_scenario, layered_svg, make_frame,
-                                 redraw, scenario_error)
+from svgretarget.core.contour import resample
+from svgretarget.testing import (Scenario, bezier_path_data, blob_scenario, layered_svg, limbs_outline,
+                                 make_frame, redraw, scenario_error)
 
 METHODS = {
     "nearest": dict(stages=("sample", "register", "fourier", "nearest", "retarget")),
@@ -36,16 +36,6 @@ METHODS = {
                               options={"multiscale": {"reparametrise": 0}}),
     "default (joint + reparametrise)": dict(stages=("sample", "register", "fourier", "multiscale", "retarget")),
 }
-
-
-def limbs_outline(angles, lengths, n=4096, width=0.35):
-    """A round body with limbs: bumps of the radius at the given angles (radians)."""
-    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    r = np.ones(n)
-    for a, length in zip(angles, lengths):
-        d = np.angle(np.exp(1j * (t - a)))
-        r += length * np.exp(-0.5 * (d / width) ** 2)
-    return resample(orient(r * np.exp(1j * t)), n)
 
 
 def articulated(frames, seed, noise=0.0):

@@ -134,6 +134,19 @@ def motion_of(job: Job) -> motion.Motion:
                          if job.target_desc is not None else job.frame_desc.shape[-1])
 
 
+def output_frames(job: Job, config: WriteConfig) -> list[list[OutPart]]:
+    """Every output frame's parts, as the write stage's options say (Béziers or polygons)."""
+    curves = None
+    if config.curves == "bezier":
+        # one segment count per contour for all frames: every keyframe of an animated d has the
+        # same command structure
+        curves = []
+        for c in range(job.result_desc.shape[1]):
+            desc = job.result_desc[:, c]
+            curves.append(hermite(desc, segments_for(desc, config.tolerance)))
+    return [output_parts(job, i, curves) for i in range(job.result.shape[0])]
+
+
 class Write:
     """Write the frames, the animation, the layered file and the motion the job asks for."""
 
@@ -150,15 +163,7 @@ class Write:
         prec = self.config.precision
         count = job.result.shape[0]
         numbers = job.frame_numbers or tuple(range(1, count + 1))
-        curves = None
-        if self.config.curves == "bezier":
-            # one segment count per contour for all frames: every keyframe of an animated d has
-            # the same command structure
-            curves = []
-            for c in range(job.result_desc.shape[1]):
-                desc = job.result_desc[:, c]
-                curves.append(hermite(desc, segments_for(desc, self.config.tolerance)))
-        frames = [output_parts(job, i, curves) for i in range(count)]
+        frames = output_frames(job, self.config)
         planned: list[str] = []
         if out.frames:
             if os.path.exists(out.frames) and not os.path.isdir(out.frames):

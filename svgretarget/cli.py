@@ -243,6 +243,48 @@ def _keys_like(job, mo, motion_file, registry):
 
 
 @app.command()
+def preview(
+    job_file: str = typer.Argument(..., metavar="JOB.yaml"),
+    out: str = typer.Option(..., "--out", "-o", help="The HTML file to write."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+    force: bool = FORCE,
+):
+    """Write one self-contained HTML page: source and retargeted animation side by side."""
+    import dataclasses
+
+    from .config import load_job
+    from .io import manifest
+    from .io.preview import drawing_parts, preview_html
+    from .io.svgout import atomic_write
+    from .pipeline import Job, StageRegistry, run_from
+
+    try:
+        spec = load_job(job_file)
+        reg = StageRegistry.installed()
+        writers = [s for s in spec.pipeline if "written" in reg.get(s.use).provides]
+        steps = tuple(s for s in spec.pipeline if s not in writers)
+        path = os.path.abspath(out)
+        manifest.check([path], force)
+        job = run_from(Job(spec=dataclasses.replace(spec, pipeline=steps), progress=_Progress(quiet)), reg)
+        from svgretarget.stages.io import output_frames
+
+        wcfg = writers[0].config if writers else reg.get("write").Config()
+        outs = output_frames(job, wcfg)
+        kept = [job.frames[n - 1] for n in job.frame_numbers]
+        text = preview_html(job.page, [drawing_parts(d) for d in kept], outs,
+                            [drawing_parts(d) for d in job.source_keys.layers],
+                            [drawing_parts(d) for d in job.target_keys.layers],
+                            list(job.frame_labels), job.fit.error, spec.output.fps,
+                            f"svgretarget preview: {os.path.basename(job_file)}")
+        atomic_write(path, text)
+        manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
+        if not quiet:
+            typer.echo(f"wrote {out} ({len(outs)} frames)")
+    except SvgRetargetError as exc:
+        _fail(exc)
+
+
+@app.command()
 def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml")):
     """Check a job file without running it."""
     from .config import load_job

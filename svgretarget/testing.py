@@ -35,6 +35,27 @@ def blob(harmonics, n: int = 4096, center: complex = 0, size: float = 1.0, aspec
     return center + size * resample(orient(z), samples)
 
 
+def limbs_outline(angles, lengths, n: int = 4096, width: float = 0.35, base=None) -> np.ndarray:
+    """A round body with limbs: Gaussian bumps of the radius at the given angles (radians).
+
+    Parameters
+    ----------
+    angles, lengths : sequences of float
+        Where each limb points and how far it reaches (in body radii).
+    width : float or sequence of float
+        Angular half-width of each limb.
+    base : callable, optional
+        ``r0(t)``, the body's radius before the limbs (default 1).
+    """
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = np.ones(n) if base is None else base(t)
+    widths = np.broadcast_to(np.asarray(width, dtype=float), (len(angles),))
+    for a, length, wd in zip(angles, lengths, widths):
+        d = np.angle(np.exp(1j * (t - a)))
+        r = r + length * np.exp(-0.5 * (d / wd) ** 2)
+    return resample(orient(r * np.exp(1j * t)), n)
+
+
 @dataclass(frozen=True)
 class Frame:
     """A constructed frame: its weights and similarity, and the resulting outline."""

@@ -22,3 +22,51 @@ def hop_module():
     sys.modules["hop_example"] = mod
     spec.loader.exec_module(mod)
     return mod
+
+
+CHROMIUM = "/usr/bin/chromium"
+
+
+def _need(program, path):
+    """Skip when a system program is missing, but fail in CI, where .ci/run installs it."""
+    if path and os.path.exists(path):
+        return
+    if os.environ.get("CI"):
+        pytest.fail(f"{program} is not installed (.ci/run installs it)")
+    pytest.skip(f"{program} is not installed")
+
+
+def _pixels(png: bytes):
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=float)
+
+
+@pytest.fixture(scope="session")
+def need():
+    return _need
+
+
+@pytest.fixture(scope="session")
+def pixels():
+    return _pixels
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """Debian's headless Chromium driven by playwright (never playwright's own browser download)."""
+    import shutil
+
+    path = shutil.which("chromium") or CHROMIUM
+    _need("chromium", path)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=path, args=[
+            "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+            "--disable-background-networking", "--disable-component-update", "--disable-sync"])
+        yield b
+        b.close()

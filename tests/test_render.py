@@ -4,7 +4,6 @@ These need Debian's chromium and inkscape (``.ci/run`` installs them). Outside C
 program skips its tests; in CI (``CI=true``) it fails them.
 """
 
-import io
 import os
 import shutil
 import subprocess
@@ -16,16 +15,7 @@ from typer.testing import CliRunner
 
 from svgretarget.cli import app
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 INKSCAPE = shutil.which("inkscape")
-
-
-def need(program, path):
-    if path and os.path.exists(path):
-        return
-    if os.environ.get("CI"):
-        pytest.fail(f"{program} is not installed (.ci/run installs it)")
-    pytest.skip(f"{program} is not installed")
 
 
 @pytest.fixture(scope="module")
@@ -40,26 +30,13 @@ def outputs(tmp_path_factory, root):
     return dst / "out"
 
 
-def pixels(png: bytes) -> np.ndarray:
-    from PIL import Image
-
-    return np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=float)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    need("chromium", CHROMIUM)
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=[
-            "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-            "--disable-background-networking", "--disable-component-update", "--disable-sync"])
-        yield b
-        b.close()
+@pytest.fixture
+def inkscape(need):
+    need("inkscape", INKSCAPE)
+    return INKSCAPE
 
 
-def shot(browser, url, time=None):
+def shot(browser, pixels, url, time=None):
     page = browser.new_page(viewport={"width": 400, "height": 300})
     page.goto(url)
     if time is not None:
@@ -70,19 +47,19 @@ def shot(browser, url, time=None):
     return pixels(png)
 
 
-def test_animation_times_match_frame_files_in_chromium(browser, outputs):
+def test_animation_times_match_frame_files_in_chromium(browser, pixels, outputs):
     fps = 12.0
     a, b = 3, 15  # two frames far apart in the hop
-    at_a = shot(browser, (outputs / "animation.svg").as_uri(), (a - 0.5) / fps)
-    at_b = shot(browser, (outputs / "animation.svg").as_uri(), (b - 0.5) / fps)
-    frame_a = shot(browser, (outputs / "frames" / f"frame-{a:04d}.svg").as_uri())
-    frame_b = shot(browser, (outputs / "frames" / f"frame-{b:04d}.svg").as_uri())
+    at_a = shot(browser, pixels, (outputs / "animation.svg").as_uri(), (a - 0.5) / fps)
+    at_b = shot(browser, pixels, (outputs / "animation.svg").as_uri(), (b - 0.5) / fps)
+    frame_a = shot(browser, pixels, (outputs / "frames" / f"frame-{a:04d}.svg").as_uri())
+    frame_b = shot(browser, pixels, (outputs / "frames" / f"frame-{b:04d}.svg").as_uri())
     assert np.mean(np.abs(at_a - at_b)) > 1.0  # two different pictures
     assert np.mean(np.abs(at_a - frame_a)) < 0.05 and np.mean(np.abs(at_b - frame_b)) < 0.05
     assert np.mean(np.abs(at_a - frame_b)) > 1.0
 
 
-def inkscape_png(src, dst):
+def inkscape_png(pixels, src, dst):
     subprocess.run([INKSCAPE, str(src), "--export-type=png", f"--export-filename={dst}",
                     "--export-background=white", "--export-background-opacity=1"],
                    check=True, capture_output=True, timeout=120)
@@ -91,18 +68,16 @@ def inkscape_png(src, dst):
 
 
 @pytest.mark.parametrize("name", ["frames/frame-0001.svg", "frames/frame-0012.svg", "animation.svg", "layered.svg"])
-def test_every_output_kind_renders_in_inkscape(outputs, tmp_path, name):
-    need("inkscape", INKSCAPE)
-    img = inkscape_png(outputs / name, tmp_path / "x.png")
+def test_every_output_kind_renders_in_inkscape(inkscape, pixels, outputs, tmp_path, name):
+    img = inkscape_png(pixels, outputs / name, tmp_path / "x.png")
     assert img.shape == (300, 400)
     drawn = img < 250
     assert 500 < drawn.sum() < 0.5 * drawn.size  # the character, not an empty or black page
 
 
-def test_layered_file_shows_first_layer_and_keeps_labels_in_inkscape(outputs, tmp_path):
-    need("inkscape", INKSCAPE)
-    layered = inkscape_png(outputs / "layered.svg", tmp_path / "l.png")
-    first = inkscape_png(outputs / "frames" / "frame-0001.svg", tmp_path / "f.png")
+def test_layered_file_shows_first_layer_and_keeps_labels_in_inkscape(inkscape, pixels, outputs, tmp_path):
+    layered = inkscape_png(pixels, outputs / "layered.svg", tmp_path / "l.png")
+    first = inkscape_png(pixels, outputs / "frames" / "frame-0001.svg", tmp_path / "f.png")
     assert np.mean(np.abs(layered - first)) < 0.5
     # Inkscape reads the layers and writes them back with their labels
     saved = tmp_path / "saved.svg"

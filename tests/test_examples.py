@@ -1,0 +1,40 @@
+"""Every shipped example runs with one command, and its SVGs are what its generator makes."""
+
+import importlib.util
+import os
+import shutil
+
+import pytest
+from typer.testing import CliRunner
+
+from svgretarget.io.svgread import read_layers
+
+EXAMPLES = ["hop", "frog_rabbit", "walker", "jumper"]
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_runs(tmp_path, root, name):
+    from svgretarget.cli import app
+
+    dst = tmp_path / name
+    shutil.copytree(os.path.join(root, "examples", name), dst, ignore=shutil.ignore_patterns("out"))
+    res = CliRunner().invoke(app, ["run", str(dst / "job.yaml")])
+    assert res.exit_code == 0, res.output
+    frames = read_layers(str(dst / "source_frames.svg")).layers
+    written = [f for f in os.listdir(dst / "out" / "frames") if f.startswith("frame-")]
+    assert len(written) == len(frames) >= 20
+    keys = read_layers(str(dst / "source_keys.svg")).layers
+    assert len(keys) == len(read_layers(str(dst / "target_keys.svg")).layers) >= 3
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_files_are_regenerated_identically(tmp_path, root, name, monkeypatch):
+    path = os.path.join(root, "examples", name, "make_example.py")
+    spec = importlib.util.spec_from_file_location(f"make_{name}", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    monkeypatch.setattr(mod, "HERE", str(tmp_path))
+    mod.main()
+    for f in ("source_keys.svg", "source_frames.svg", "target_keys.svg"):
+        with open(os.path.join(root, "examples", name, f)) as fh:
+            assert (tmp_path / f).read_text() == fh.read(), f
