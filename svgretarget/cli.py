@@ -297,12 +297,16 @@ def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml")):
 
 
 @app.command()
-def stages():
+def stages(markdown: bool = typer.Option(False, "--markdown", help="Print the job reference "
+                                         "(docs/config.md) for the built-in stages instead.")):
     """List the installed stages, their options with defaults, and the package of each."""
-    from .config import describe
+    from .config import describe, reference_markdown
     from .pipeline import StageRegistry
 
     reg = StageRegistry.installed()
+    if markdown:
+        typer.echo(reference_markdown(reg), nl=False)
+        return
     for name in reg.names():
         try:
             cls = reg.get(name)

@@ -61,3 +61,10 @@ def test_yaml_syntax_error_has_line_and_column(tmp_path):
     with pytest.raises(ConfigError, match=r"line \d+, column \d+") as info:
         load_job(str(f))
     assert str(f) in str(info.value)
+
+
+def test_config_reference_is_current(root):
+    from svgretarget.config import reference_markdown
+
+    with open(f"{root}/docs/config.md") as fh:
+        assert fh.read() == reference_markdown(), "run: svgretarget stages --markdown > docs/config.md"
