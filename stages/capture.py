@@ -16,6 +16,38 @@ from svgretarget.core.weights import WeightOptions, fit_weights, model_contours,
 from svgretarget.pipeline import Job
 
 
+#: Frames are fitted in chunks of this many: temporaries stay small and in cache, and the
+#: arithmetic of a frame does not depend on how many frames a job has (the same bytes out).
+CHUNK = 128
+
+
+def chunks(frames: np.ndarray):
+    for i in range(0, frames.shape[0], CHUNK):
+        yield frames[i:i + CHUNK]
+
+
+def take(value, rows: slice):
+    """Rows of a dataclass of per-frame arrays (SimilarityFit, Fit)."""
+    out = {}
+    for f in dataclasses.fields(value):
+        v = getattr(value, f.name)
+        out[f.name] = v[rows] if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] > 0 else v
+    return type(value)(**out)
+
+
+def concat(values):
+    """Per-frame arrays of several chunks' results joined along frames."""
+    first = values[0]
+    out = {}
+    for f in dataclasses.fields(first):
+        v = getattr(first, f.name)
+        if isinstance(v, np.ndarray) and v.ndim >= 1:
+            out[f.name] = np.concatenate([getattr(x, f.name) for x in values])
+        else:
+            out[f.name] = v
+    return type(first)(**out)
+
+
 @dataclass(frozen=True)
 class FourierConfig:
     candidates: int = option(3, "rival start points kept per key (the best peaks over all shifts); "
@@ -34,8 +66,10 @@ class Fourier:
         self.config = config
 
     def __call__(self, job: Job) -> Job:
-        return dataclasses.replace(job, similarity=fourier_similarity(job.frame_desc[:, 0], job.source_desc[:, 0],
-                                                                             self.config.candidates, refine=1))
+        keys = job.source_desc[:, 0]
+        fits = [fourier_similarity(chunk[:, 0], keys, self.config.candidates, refine=1)
+                for chunk in chunks(job.frame_desc)]
+        return dataclasses.replace(job, similarity=concat(fits))
 
 
 @dataclass(frozen=True)
@@ -100,16 +134,25 @@ class _Weights:
                              starts=c.starts, growth=c.growth)
 
     def __call__(self, job: Job) -> Job:
+        fits, descs = [], []
+        for start, chunk in enumerate(chunks(job.frame_desc)):
+            sim = take(job.similarity, slice(start * CHUNK, start * CHUNK + chunk.shape[0]))
+            fit, desc = self.fit_chunk(job.source_desc, chunk, sim)
+            fits.append(fit)
+            descs.append(desc)
+            job.tick(self.name, min((start + 1) * CHUNK, job.frame_desc.shape[0]), job.frame_desc.shape[0])
+        return dataclasses.replace(job, fit=concat(fits), frame_desc=np.concatenate(descs))
+
+    def fit_chunk(self, keys, frames, similarity):
         opts = self.options()
-        keys, frames = job.source_desc, job.frame_desc
-        fit = fit_weights(frames, keys, job.similarity, opts)
+        fit = fit_weights(frames, keys, similarity, opts)
         rounds = getattr(self.config, "reparametrise", 0) if opts.joint else 0
         for _ in range(rounds):
             model = contour(model_contours(keys, fit))  # (F, P, N)
             frames = np.stack([descriptors(reparametrise_series(frames[:, p], model[:, p], self.config.cutoff))
                                for p in range(model.shape[1])], axis=1)
             fit = fit_weights(frames, keys, None, opts, start=fit)
-        return dataclasses.replace(job, fit=fit, frame_desc=frames)
+        return fit, frames
 
 
 class Multiscale(_Weights):

@@ -51,6 +51,24 @@ def contour(a: np.ndarray, n: int | None = None) -> np.ndarray:
     return np.fft.ifft(padded, axis=-1) * n
 
 
+def truncate(a: np.ndarray, n: int) -> np.ndarray:
+    """The ``|w| < n/2`` part of descriptors, laid out as an ``n``-point DFT (``n`` even).
+
+    Descriptors stay normalised by their own length, so ``contour(truncate(a, n))`` is the
+    band-limited outline sampled at ``n`` points, and a shift of ``m`` samples of ``N`` is
+    ``m * n / N`` samples of ``n``: a coarse copy on which rigid searches run faster.
+    """
+    a = np.asarray(a)
+    big = a.shape[-1]
+    if n >= big:
+        return a
+    half = n // 2
+    out = np.zeros(a.shape[:-1] + (n,), dtype=complex)
+    out[..., :half] = a[..., :half]
+    out[..., half + 1:] = a[..., big - half + 1:]
+    return out
+
+
 def shift(a: np.ndarray, m: np.ndarray | float) -> np.ndarray:
     """Descriptors of the contour started ``m`` samples later (``z(k) -> z(k + m)``).
 

@@ -43,16 +43,27 @@ def _solve_on_supports(g, a, subsets, nonneg):
     by_size: dict[int, list[tuple[int, ...]]] = {}
     for sub in subsets:
         by_size.setdefault(len(sub), []).append(sub)
+    shared = b > 1 and g.strides[0] == 0
     for size, subs in by_size.items():
         idx = np.array(subs)  # (S, size)
-        gs = g[:, idx[:, :, None], idx[:, None, :]]  # (B, S, size, size)
         as_ = a[:, idx]  # (B, S, size)
-        kkt = np.zeros((b, len(subs), size + 1, size + 1))
-        kkt[..., :size, :size] = gs
-        kkt[..., :size, size] = 1.0
-        kkt[..., size, :size] = 1.0
         rhs = np.concatenate([as_, np.ones((b, len(subs), 1))], axis=-1)
-        sol = np.linalg.solve(kkt, rhs[..., None])[..., 0]
+        if shared:
+            # the same KKT matrices for every problem: invert them once
+            g0 = g[0][idx[:, :, None], idx[:, None, :]]  # (S, size, size)
+            kkt = np.zeros((len(subs), size + 1, size + 1))
+            kkt[:, :size, :size] = g0
+            kkt[:, :size, size] = 1.0
+            kkt[:, size, :size] = 1.0
+            sol = np.einsum("sij,bsj->bsi", np.linalg.inv(kkt), rhs)
+            gs = np.broadcast_to(g0, (b,) + g0.shape)
+        else:
+            gs = g[:, idx[:, :, None], idx[:, None, :]]  # (B, S, size, size)
+            kkt = np.zeros((b, len(subs), size + 1, size + 1))
+            kkt[..., :size, :size] = gs
+            kkt[..., :size, size] = 1.0
+            kkt[..., size, :size] = 1.0
+            sol = np.linalg.solve(kkt, rhs[..., None])[..., 0]
         w = sol[..., :size]
         f = 0.5 * np.einsum("bsi,bsij,bsj->bs", w, gs, w) - np.einsum("bsi,bsi->bs", as_, w)
         if nonneg:
@@ -123,9 +134,14 @@ def solve_weights(
     a = np.asarray(a, dtype=float)
     b, k = a.shape
     j = k if max_keys is None else max(1, min(int(max_keys), k))
-    scale = np.trace(g, axis1=1, axis2=2) / k
-    scale = np.where(scale > 0, scale, 1.0)
-    g = g + (ridge * scale)[:, None, None] * np.eye(k)
+    shared = g.ndim == 3 and g.shape[0] > 1 and g.strides[0] == 0
+    if shared:  # one matrix for all problems: add the ridge once and keep the broadcast
+        s0 = np.trace(g[0]) / k
+        g = np.broadcast_to(g[0] + ridge * (s0 if s0 > 0 else 1.0) * np.eye(k), g.shape)
+    else:
+        scale = np.trace(g, axis1=1, axis2=2) / k
+        scale = np.where(scale > 0, scale, 1.0)
+        g = g + (ridge * scale)[:, None, None] * np.eye(k)
     if _support_count(k, j, nonneg) > MAX_SUPPORTS:
         # too many supports: solve on all keys, keep the J largest weights, re-solve on them
         full = solve_weights(g, a, None, nonneg, 0.0, solver)

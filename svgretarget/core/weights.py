@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fourier import best_shift, frequencies, shift
+from .fourier import best_shift, frequencies, shift, truncate
 from .qp import solve_weights
 from .similarity import SimilarityFit, fourier_similarity
 
@@ -62,6 +62,7 @@ class WeightOptions:
     solver: str = "enumerate"
     band_edges: tuple[int, ...] | None = None
     starts: int | None = None  # joint form: how many of the best-fitting starts to keep
+    coarse: int = 64  # joint multiscale: samples of the low-passed copy the rigid basin is chosen on
     growth: float = 1.0  # the pull toward the coarser band grows as (band's top |w|) ** growth
 
 
@@ -123,15 +124,23 @@ def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
 def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndarray:
     """Weights (F, B, K) from per-band systems; single collapses the bands into one."""
     f, nb, k, _ = g.shape
+    shared = g.strides[0] == 0  # one Gram matrix for every frame (the joint form): keep it so
     kw = dict(max_keys=opts.max_keys, nonneg=opts.nonneg, solver=opts.solver)
-    single = solve_weights(g.sum(1), a.sum(1), **kw)
+    gsum = np.broadcast_to(g[0].sum(0), (f, k, k)) if shared else g.sum(1)
+    single = solve_weights(gsum, a.sum(1), **kw)
     if method == "single":
         return single[:, None, :]
     out = np.zeros((f, nb, k))
     prior = single
     for b in range(nb):
-        lam = opts.regularize * (1.0 if growth is None else growth[b]) * np.trace(g[:, b], axis1=1, axis2=2) / k
-        gb = g[:, b] + lam[:, None, None] * np.eye(k)
+        grow = 1.0 if growth is None else growth[b]
+        if shared:
+            lam0 = opts.regularize * grow * np.trace(g[0, b]) / k
+            gb = np.broadcast_to(g[0, b] + lam0 * np.eye(k), (f, k, k))
+            lam = np.full(f, lam0)
+        else:
+            lam = opts.regularize * grow * np.trace(g[:, b], axis1=1, axis2=2) / k
+            gb = g[:, b] + lam[:, None, None] * np.eye(k)
         ab = a[:, b] + lam[:, None] * prior
         prior = solve_weights(gb, ab, **kw)
         out[:, b] = prior
@@ -274,13 +283,19 @@ def fit_weights(
         start_part_shift = start.part_shift
     elif method == "multiscale" and (similarity.scale.shape[1] > 1 and opts.starts != 1):
         # choose the rigid motion with the stiffer single-band model: per-band freedom can make a
-        # wrongly turned start look as good as the right one
-        rigid = fit_weights(frames, keys, similarity,
-                            dataclasses.replace(opts, method="single", iterations=min(opts.iterations, 3)))
-        similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.part_shift[:, :1].repeat(k, 1),
+        # wrongly turned start look as good as the right one. The choice of basin needs only the
+        # coarse shape, so it runs on a low-passed copy (|w| < coarse/2), shifts scaled to match.
+        small = min(n, opts.coarse)
+        ratio = small / n
+        coarse_sim = SimilarityFit(similarity.scale, similarity.translation, similarity.shift * ratio,
+                                   similarity.residual, similarity.candidates)
+        rigid = fit_weights(truncate(v, small), truncate(s_keys, small), coarse_sim,
+                            dataclasses.replace(opts, method="single", iterations=min(opts.iterations, 3),
+                                                band_edges=None))
+        similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.part_shift[:, :1].repeat(k, 1) / ratio,
                                    np.zeros((f, k)))
         opts = dataclasses.replace(opts, starts=1)
-        start_part_shift = rigid.part_shift
+        start_part_shift = rigid.part_shift / ratio
     else:
         start_part_shift = None
     if start_part_shift is not None:
