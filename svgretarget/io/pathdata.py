@@ -148,11 +148,75 @@ def _arc_points(p0: complex, p1: complex, params, t: np.ndarray) -> np.ndarray:
     return centre + rot * (rx * np.cos(ang) + 1j * ry * np.sin(ang))
 
 
+_LETTERS = re.compile(r"[A-DF-Za-df-z]")
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def _cubic_only(d: str):
+    """Control points (S, 4) of a path that is one ``M`` then cubics (``C`` or ``c``, implicit
+    repeats) and an optional ``Z``: what Inkscape and most tools write for smooth outlines.
+    ``None`` for anything else (the general reader takes it)."""
+    letters = _LETTERS.findall(d)
+    if len(letters) < 2 or letters[0] not in "Mm" or letters[1] not in "Cc":
+        return None
+    closed = letters[-1] in "Zz"
+    middle = letters[1:-1] if closed else letters[1:]
+    if any(c != letters[1] for c in middle) or (closed and not d.rstrip().endswith(letters[-1])):
+        return None
+    cut = d.index(letters[1])
+    head = _NUMBER.findall(d[:cut])
+    body = _NUMBER.findall(d[cut:])
+    if len(head) != 2 or not body or len(body) % 6:
+        return None
+    start = complex(float(head[0]), float(head[1]))
+    xy = np.array(body, dtype=float).reshape(-1, 3, 2)
+    pts = xy[..., 0] + 1j * xy[..., 1]  # (S, 3): c1, c2, end
+    if letters[1] == "c":
+        # relative: each segment's points are offsets from the segment's start
+        ends = start + np.cumsum(pts[:, 2])
+        starts = np.concatenate([[start], ends[:-1]])
+        pts = pts + starts[:, None]
+    starts = np.concatenate([[start], pts[:-1, 2]])
+    return np.column_stack([starts, pts]), closed
+
+
+def _bernstein(ctrl: np.ndarray, k: int) -> np.ndarray:
+    t = (np.arange(k) / k)[:, None]
+    basis = np.hstack([(1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t**2 * (1 - t), t**3])
+    return ctrl @ basis.T
+
+
+def _fast(ctrl: np.ndarray, closed: bool, density: int) -> list[tuple[np.ndarray, bool]]:
+    lengths = np.abs(np.diff(ctrl, axis=1)).sum(axis=1)
+    end, first = ctrl[-1, 3], ctrl[0, 0]
+    gap = closed and end != first  # Z draws a straight closing segment (as the general reader)
+    total = (float(lengths.sum()) + (abs(first - end) if gap else 0.0)) or 1.0
+    counts = np.clip(np.ceil(density * lengths / total), 8, 4 * density).astype(int)
+    pieces: list = [None] * len(ctrl)
+    for k in np.unique(counts):
+        rows = np.nonzero(counts == k)[0]
+        for j, row in zip(rows, _bernstein(ctrl[rows], int(k))):
+            pieces[j] = row
+    if gap:
+        pieces.append(np.array([end]))
+    z = np.concatenate(pieces)
+    if not np.all(np.isfinite(z)):
+        raise InputError("path data gives NaN or infinite coordinates")
+    if not closed:
+        closed = abs(end - first) <= 1e-9 * max(1.0, float(np.max(np.abs(z))))
+    if not closed:
+        z = np.append(z, end)
+    return [(z, bool(closed))]
+
+
 def polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, bool]]:
     """Dense polylines of each subpath: ``(points (M,), closed)``; see :func:`parse`.
 
     Curved segments get samples in proportion to their control-polygon length (at least 8).
     """
+    quick = _cubic_only(d)
+    if quick is not None:
+        return _fast(*quick, density)
     out = []
     for segs, closed in parse(d):
         lengths = [_ctrl_length(s) for s in segs]

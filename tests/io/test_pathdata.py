@@ -68,3 +68,25 @@ def test_smooth_commands_reflect_the_previous_control_point():
     assert segs[1][1][1] == complex(10, -10)  # reflection of (10, 10) about (10, 0)
     (segs, _), = parse("M0,0 Q5,5 10,0 T20,0")
     assert segs[1][1][1] == complex(15, -5)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=list(HealthCheck))
+@given(st.lists(st.tuples(num, num, num, num, num, num), min_size=1, max_size=10), num, num,
+       st.booleans(), st.booleans(), st.booleans())
+def test_fast_cubic_path_equals_the_general_reader(segs, x, y, relative, repeat, close):
+    import svgretarget.io.pathdata as P
+
+    c = "c" if relative else "C"
+    body = (" " if repeat else f" {c}").join(" ".join(f"{v:g}" for v in s) for s in segs)
+    d = f"{'m' if relative else 'M'}{x:g},{y:g} {c}{body}{' Z' if close else ''}"
+    assert P._cubic_only(d) is not None
+    fast = P.polylines(d)
+    saved = P._cubic_only
+    try:
+        P._cubic_only = lambda _: None
+        general = P.polylines(d)
+    finally:
+        P._cubic_only = saved
+    assert len(fast) == len(general)
+    for (a, ca), (b, cb) in zip(fast, general):
+        assert ca == cb and np.allclose(a, b, atol=1e-9)
