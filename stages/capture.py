@@ -26,6 +26,38 @@ def chunks(frames: np.ndarray):
         yield frames[i:i + CHUNK]
 
 
+def map_chunks(job: Job, fn, tasks: list, label: str) -> list:
+    """``[fn(*t) for t in tasks]``, spread over ``job.spec.workers`` processes when more than one.
+
+    Chunks have a fixed size, so a frame's arithmetic is the same in any process: the same
+    bytes out with any number of workers.
+    """
+    workers = getattr(job.spec, "workers", 1) or 1
+    total = job.frame_desc.shape[0]
+    out = []
+    if workers <= 1 or len(tasks) <= 1:
+        for i, t in enumerate(tasks):
+            out.append(fn(*t))
+            job.tick(label, min((i + 1) * CHUNK, total), total)
+        return out
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_one_thread) as pool:
+        for i, r in enumerate(pool.map(fn, *zip(*tasks))):
+            out.append(r)
+            job.tick(label, min((i + 1) * CHUNK, total), total)
+    return out
+
+
+def _one_thread() -> None:
+    # each worker is one of N processes: a multi-threaded BLAS in each would fight over the cores
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
+
+
 def take(value, rows: slice):
     """Rows of a dataclass of per-frame arrays (SimilarityFit, Fit)."""
     out = {}
@@ -54,6 +86,10 @@ class FourierConfig:
                                 "the joint weight fit starts from each and keeps the best", min=1)
 
 
+def _similarity_chunk(frames, keys, candidates):
+    return fourier_similarity(frames, keys, candidates, refine=1)
+
+
 class Fourier:
     """Least-squares similarity of each key onto each frame over all start points (no matching)."""
 
@@ -67,9 +103,8 @@ class Fourier:
 
     def __call__(self, job: Job) -> Job:
         keys = job.source_desc[:, 0]
-        fits = [fourier_similarity(chunk[:, 0], keys, self.config.candidates, refine=1)
-                for chunk in chunks(job.frame_desc)]
-        return dataclasses.replace(job, similarity=concat(fits))
+        tasks = [(chunk[:, 0], keys, self.config.candidates) for chunk in chunks(job.frame_desc)]
+        return dataclasses.replace(job, similarity=concat(map_chunks(job, _similarity_chunk, tasks, self.name)))
 
 
 @dataclass(frozen=True)
@@ -134,14 +169,11 @@ class _Weights:
                              starts=c.starts, growth=c.growth)
 
     def __call__(self, job: Job) -> Job:
-        fits, descs = [], []
-        for start, chunk in enumerate(chunks(job.frame_desc)):
-            sim = take(job.similarity, slice(start * CHUNK, start * CHUNK + chunk.shape[0]))
-            fit, desc = self.fit_chunk(job.source_desc, chunk, sim)
-            fits.append(fit)
-            descs.append(desc)
-            job.tick(self.name, min((start + 1) * CHUNK, job.frame_desc.shape[0]), job.frame_desc.shape[0])
-        return dataclasses.replace(job, fit=concat(fits), frame_desc=np.concatenate(descs))
+        tasks = [(job.source_desc, chunk, take(job.similarity, slice(i * CHUNK, i * CHUNK + chunk.shape[0])))
+                 for i, chunk in enumerate(chunks(job.frame_desc))]
+        results = map_chunks(job, self.fit_chunk, tasks, self.name)
+        return dataclasses.replace(job, fit=concat([r[0] for r in results]),
+                                   frame_desc=np.concatenate([r[1] for r in results]))
 
     def fit_chunk(self, keys, frames, similarity):
         opts = self.options()

@@ -67,14 +67,15 @@ class _Progress:
 
 FORCE = typer.Option(False, "--force", help="Overwrite files in the outputs that svgretarget did not write.")
 SKIP = typer.Option(False, "--skip-bad-frames", help="Report and skip frames that cannot be used, instead of stopping.")
+WORKERS = typer.Option(1, "--workers", "-j", min=1, help="Processes to spread the capture over (same bytes out).")
 
 
-def _run(spec, quiet: bool, force: bool = False, skip: bool = False) -> None:
+def _run(spec, quiet: bool, force: bool = False, skip: bool = False, workers: int = 1) -> None:
     import dataclasses
 
     from .pipeline import run
 
-    spec = dataclasses.replace(spec, force=force, skip_bad_frames=skip)
+    spec = dataclasses.replace(spec, force=force, skip_bad_frames=skip, workers=workers)
     bar = _Progress(quiet)
     try:
         job = run(spec, progress=bar)
@@ -96,12 +97,13 @@ def run_cmd(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     force: bool = FORCE,
     skip_bad_frames: bool = SKIP,
+    workers: int = WORKERS,
 ):
     """Run a YAML job: capture the source motion and write the retargeted target."""
     from .config import load_job
 
     try:
-        _run(load_job(job_file), quiet, force, skip_bad_frames)
+        _run(load_job(job_file), quiet, force, skip_bad_frames, workers)
     except SvgRetargetError as exc:
         _fail(exc)
 
@@ -117,6 +119,7 @@ def retarget(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     force: bool = FORCE,
     skip_bad_frames: bool = SKIP,
+    workers: int = WORKERS,
 ):
     """Retarget with the default pipeline, without a job file."""
     from .config import parse_job
@@ -124,7 +127,7 @@ def retarget(
     data = {"source": {"keys": source_keys, "frames": frames}, "target": {"keys": target_keys},
             "output": {"frames": out, "animation": animation, "fps": fps}}
     try:
-        _run(parse_job(data, os.getcwd(), "command line"), quiet, force, skip_bad_frames)
+        _run(parse_job(data, os.getcwd(), "command line"), quiet, force, skip_bad_frames, workers)
     except SvgRetargetError as exc:
         _fail(exc)
 
@@ -137,6 +140,7 @@ def capture(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     force: bool = FORCE,
     skip_bad_frames: bool = SKIP,
+    workers: int = WORKERS,
 ):
     """Capture the source motion into a JSON file, to apply to any target later."""
     import dataclasses
@@ -156,7 +160,8 @@ def capture(
             raise typer.BadParameter("give a job file, or the source keys and the frames")
         before, _ = split_capture(spec)
         path = os.path.abspath(out)
-        spec = dataclasses.replace(spec, pipeline=before, force=force, skip_bad_frames=skip_bad_frames)
+        spec = dataclasses.replace(spec, pipeline=before, force=force, skip_bad_frames=skip_bad_frames,
+                                   workers=workers)
         manifest.check([path], force)
         bar = _Progress(quiet)
         try:

@@ -204,6 +204,7 @@ class JobSpec:
     base_dir: str = "."
     force: bool = False  # overwrite files svgretarget did not write (command line only)
     skip_bad_frames: bool = False  # report and skip frames that cannot be used (command line only)
+    workers: int = 1  # processes the capture's frame chunks are spread over (command line only)
 
 
 @dataclass(frozen=True)

@@ -189,3 +189,23 @@ def test_apply_checks_key_count(hop, tmp_path):
     (hop / "t2.svg").write_text(text[: text.rindex('<g inkscape:groupmode')] + "</svg>\n")
     res = runner.invoke(app, ["apply", str(tmp_path / "m.json"), str(hop / "t2.svg"), "-o", str(tmp_path / "o")])
     assert res.exit_code == 1 and "key count mismatch" in res.output and "3 key poses" in res.output
+
+
+def test_workers_give_the_same_bytes(hop, tmp_path):
+    # enough frames for several chunks: the hop frames four times over
+    text = (hop / "source_frames.svg").read_text()
+    head, rest = text.split("\n", 2)[0:2], text.split("\n", 2)[2]
+    layers = rest[: rest.rindex("</svg>")]
+    (hop / "many.svg").write_text("\n".join(head) + "\n" + layers * 12 + "</svg>\n")
+    for w in ("1", "2"):
+        (hop / f"j{w}.yaml").write_text("source: {keys: source_keys.svg, frames: many.svg}\n"
+                                        f"target: {{keys: target_keys.svg}}\noutput: {{frames: out{w}, animation: a{w}.svg}}\n")
+        res = runner.invoke(app, ["run", "-q", "--workers", w, str(hop / f"j{w}.yaml")])
+        assert res.exit_code == 0, res.output
+    names = sorted(os.listdir(hop / "out1"))
+    assert len(names) == 24 * 12 + 1
+    for n in names:
+        if n.startswith("frame-"):
+            assert (hop / "out1" / n).read_bytes() == (hop / "out2" / n).read_bytes()
+    a1, a2 = (hop / "a1.svg").read_text(), (hop / "a2.svg").read_text()
+    assert a1 == a2
