@@ -119,7 +119,7 @@ def measure(scenario, frames_in, method):
     return err, len(frames_in) / dt, peak / 2**20, job
 
 
-def end_to_end(frames=1000, keys=6):
+def end_to_end(frames=1000, keys=6, workers=(1, 2)):
     """A job of 1000 frames, K = 6, N = 256, run as a process: wall time and stage profile."""
     sc = blob_scenario(keys=keys, frames=frames, seed=1)
     rng = np.random.default_rng(1)
@@ -136,11 +136,15 @@ def end_to_end(frames=1000, keys=6):
             fh.write("source: {keys: sk.svg, frames: fr.svg}\ntarget: {keys: tk.svg}\n"
                      "output: {frames: out, animation: anim.svg}\n")
         exe = os.path.join(os.path.dirname(sys.executable), "svgretarget")
-        walls = []
-        for _ in range(3):
-            t0 = time.perf_counter()
-            subprocess.run([exe, "run", "-q", "--force", f"{d}/job.yaml"], check=True)
-            walls.append(time.perf_counter() - t0)
+        walls = {}
+        for w in workers:
+            for _ in range(3):
+                t0 = time.perf_counter()
+                subprocess.run(["/usr/bin/time", "-f", "%M", "-o", f"{d}/rss", exe, "run", "-q", "--force",
+                                "--workers", str(w), f"{d}/job.yaml"], check=True)
+                walls.setdefault(w, []).append(time.perf_counter() - t0)
+            with open(f"{d}/rss") as fh:
+                walls[w].append(int(fh.read().split()[-1]) / 1024)  # peak RSS, MiB, of the last run
         code = ("import time,json;t=time.perf_counter();from svgretarget.config import load_job;"
                 "from svgretarget.pipeline import run;j=run(load_job(%r));"
                 "print(json.dumps([[n,s] for n,s in j.log]))" % f"{d}/job.yaml")
@@ -156,7 +160,15 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--frames", type=int, default=None)
+    ap.add_argument("--end-to-end", action="store_true", help="only the 1000-frame job as a process")
     args = ap.parse_args()
+    if args.end_to_end:
+        walls, log, size = end_to_end()
+        for w, times in walls.items():
+            print(f"--workers {w}: best {min(times[:-1]):.2f} s ({', '.join(f'{t:.2f}' for t in times[:-1])}), "
+                  f"peak RSS {times[-1]:.0f} MiB")
+        print("stage profile, one worker (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
+        return
     frames = args.frames or (30 if args.quick else 100)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}")
@@ -176,9 +188,11 @@ def main() -> None:
     inv = scenario_error(a, [list(r) for r in b])
     print(f"\nredrawing invariance (blobs, 3 keys): mean {inv.mean():.4f} %, max {inv.max():.4f} % of the diagonal")
     walls, log, size = end_to_end()
-    print(f"\nend to end, 1000 frames, K = 6, N = 256 ({size / 2**20:.1f} MiB of frames), as a process: "
-          f"{min(walls):.2f} s best of 3 ({', '.join(f'{w:.2f}' for w in walls)})")
-    print("stage profile (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
+    for w, times in walls.items():
+        print(f"\nend to end, 1000 frames, K = 6, N = 256 ({size / 2**20:.1f} MiB of frames), as a process, "
+              f"--workers {w}: {min(times[:-1]):.2f} s best of 3 ({', '.join(f'{t:.2f}' for t in times[:-1])}); "
+              f"peak RSS {times[-1]:.0f} MiB")
+    print("\nstage profile, one worker (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
 import os
+import shutil
 import sys
 
 import pytest
@@ -9,6 +10,14 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 @pytest.fixture(scope="session")
 def root():
     return ROOT
+
+
+@pytest.fixture
+def hop(tmp_path, root):
+    """A private copy of the hop example (without outputs) that a test may change."""
+    dst = tmp_path / "hop"
+    shutil.copytree(os.path.join(root, "examples", "hop"), dst, ignore=shutil.ignore_patterns("out"))
+    return dst
 
 
 @pytest.fixture(scope="session")

@@ -12,12 +12,6 @@ from svgretarget.cli import app
 runner = CliRunner()
 
 
-@pytest.fixture
-def hop(tmp_path, root):
-    dst = tmp_path / "hop"
-    shutil.copytree(os.path.join(root, "examples", "hop"), dst, ignore=shutil.ignore_patterns("out"))
-    return dst
-
 
 def snapshot(folder):
     out = {}

@@ -12,12 +12,6 @@ from svgretarget.testing import scenario_error
 runner = CliRunner()
 
 
-@pytest.fixture
-def hop(tmp_path, root):
-    dst = tmp_path / "hop"
-    shutil.copytree(os.path.join(root, "examples", "hop"), dst, ignore=shutil.ignore_patterns("out"))
-    return dst
-
 
 def _outline_sets(folder, count):
     out = []
