@@ -1,7 +1,7 @@
 """The path-data reader against svgpathtools as an oracle, on random valid path data."""
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
 from svgretarget.core.metrics import chamfer
@@ -42,7 +42,11 @@ def oracle(d):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         out = []
-        for sub in parse_path(d).continuous_subpaths():
+        try:
+            path = parse_path(d)
+        except AssertionError:  # svgpathtools asserts on an arc whose ends coincide (SVG omits it)
+            reject()
+        for sub in path.continuous_subpaths():
             pts = np.concatenate([np.asarray(seg.point(np.linspace(0, 1, 200))) for seg in sub])
             out.append(pts)
         return out
