@@ -214,9 +214,13 @@ def apply(
 
         spec = parse_job(data, os.getcwd(), "command line", check=False)
         spec = dataclasses.replace(spec, source=None, force=force)
+        bar = _Progress(quiet)
         job = Job(spec=spec, fit=mo.fit, page=mo.page, frame_numbers=mo.frame_numbers,
-                  frame_labels=mo.frame_labels, capture_digest=mo.digest, progress=_Progress(quiet))
-        job = run_from(_keys_like(job, mo, motion_file, StageRegistry.installed()))
+                  frame_labels=mo.frame_labels, capture_digest=mo.digest, progress=bar)
+        try:
+            job = run_from(_keys_like(job, mo, motion_file, StageRegistry.installed()))
+        finally:
+            bar.close()
         if not quiet:
             n = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))
             typer.echo(f"wrote {n} frames" + "".join(f", {p}" for p in job.written
@@ -270,7 +274,11 @@ def preview(
         steps = tuple(s for s in spec.pipeline if s not in writers)
         path = os.path.abspath(out)
         manifest.check([path], force)
-        job = run_from(Job(spec=dataclasses.replace(spec, pipeline=steps), progress=_Progress(quiet)), reg)
+        bar = _Progress(quiet)
+        try:
+            job = run_from(Job(spec=dataclasses.replace(spec, pipeline=steps), progress=bar), reg)
+        finally:
+            bar.close()
         from svgretarget.stages.io import output_frames
 
         wcfg = writers[0].config if writers else reg.get("write").Config()

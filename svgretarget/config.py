@@ -207,14 +207,6 @@ class JobSpec:
     workers: int = 1  # processes the capture's frame chunks are spread over (command line only)
 
 
-@dataclass(frozen=True)
-class _Top:
-    source: SourceSpec = required("the source character")
-    target: TargetSpec = required("the target character")
-    output: OutputSpec = option(None, "where results go")
-    pipeline: tuple[Any, ...] | None = option(None, "ordered stages; left out, the default pipeline")
-
-
 DEFAULT_PIPELINE = ("load", "sample", "register", "fourier", "multiscale", "retarget", "write")
 
 

@@ -1,7 +1,6 @@
 """Bad input gets a one-line error naming the file, layer or key; nothing on disk is lost."""
 
 import os
-import shutil
 import time
 
 import pytest

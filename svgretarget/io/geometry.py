@@ -11,9 +11,6 @@ from ..errors import InputError
 _FUNC = re.compile(r"\s*(matrix|translate|scale|rotate|skewX|skewY)\s*\(([^)]*)\)\s*,?")
 _NUM = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
-IDENTITY = np.eye(3)
-
-
 def parse_transform(text: str | None) -> np.ndarray:
     """The 3x3 matrix of an SVG ``transform`` attribute (functions applied right to left)."""
     m = np.eye(3)
@@ -92,10 +89,6 @@ def path_to_polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, boo
         raise
     except (ValueError, OverflowError, ZeroDivisionError) as exc:
         raise InputError(f"cannot read path data {d[:40]!r}: {type(exc).__name__}") from None
-
-
-def _fmt(v: float) -> str:
-    return repr(float(v))
 
 
 def shape_to_d(tag: str, get) -> str | None:

@@ -16,7 +16,6 @@ import numpy as np
 from ..errors import InputError
 from .geometry import apply, number, parse_transform, path_to_polylines, shape_to_d
 
-SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 XLINK_NS = "http://www.w3.org/1999/xlink"
 
