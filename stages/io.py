@@ -23,12 +23,12 @@ class LoadConfig:
                                                "hidden inside a layer are always skipped)")
 
 
-def _pair_keys(src: svgread.Document, tgt: svgread.Document) -> svgread.Document:
-    """Target keys in the source keys' order: by label when both label them alike, else by order."""
-    if len(src.layers) != len(tgt.layers):
-        raise InputError(f"key count mismatch: {src.path} has {len(src.layers)} key poses, "
+def _pair_keys(sl: list[str], where: str, tgt: svgread.Document) -> svgread.Document:
+    """Target keys in the source keys' order (``sl``, their labels, from ``where``): by label
+    when both label them alike, else by order."""
+    if len(sl) != len(tgt.layers):
+        raise InputError(f"key count mismatch: {where} has {len(sl)} key poses, "
                          f"{tgt.path} has {len(tgt.layers)}")
-    sl = [d.label for d in src.layers]
     tl = [d.label for d in tgt.layers]
     if len(set(sl)) == len(sl) and set(sl) == set(tl) and sl != tl:
         by = {d.label: d for d in tgt.layers}
@@ -51,10 +51,10 @@ class Load:
         spec = job.spec
         hidden = self.config.include_hidden_layers
         tgt = svgread.read_layers(spec.target.keys, hidden)
-        if spec.source is None:  # applying a saved motion: the target alone
-            return dataclasses.replace(job, target_keys=tgt)
+        if spec.source is None:  # applying a saved motion: the target alone, keyed like the motion
+            return dataclasses.replace(job, target_keys=_pair_keys(list(job.key_labels), job.motion_file, tgt))
         src = svgread.read_layers(spec.source.keys, hidden)
-        tgt = _pair_keys(src, tgt)
+        tgt = _pair_keys([d.label for d in src.layers], src.path, tgt)
         tolerant = spec.skip_bad_frames
         files = svgread.frame_files(spec.source.frames)
         if files is None:
@@ -128,7 +128,7 @@ def motion_of(job: Job) -> motion.Motion:
     """The captured motion of a job, ready to save."""
     numbers = job.frame_numbers or tuple(range(1, job.fit.weights.shape[0] + 1))
     labels = job.frame_labels or tuple(f"frame {n}" for n in numbers)
-    keys = tuple(d.label for d in job.source_keys.layers) if job.source_keys else ()
+    keys = tuple(d.label for d in job.source_keys.layers) if job.source_keys else job.key_labels
     return motion.Motion(job.fit, keys, labels, numbers, job.page,
                          job.capture_digest or capture_digest_of(job.spec), job.target_desc.shape[-1]
                          if job.target_desc is not None else job.frame_desc.shape[-1])

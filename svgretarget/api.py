@@ -56,3 +56,58 @@ def capture_retarget(source_keys, frames, target_keys, stages=CAPTURE_STAGES, op
     fr = tuple(_drawing(f"frame {i + 1}", z) for i, z in enumerate(frames))
     job = Job(spec=spec, source_keys=src, target_keys=tgt, frames=fr, page=Page())
     return run_from(job, registry)
+
+
+def capture(spec: JobSpec, out: str, progress=None):
+    """Run a job's capture stages (up to the weights) and save the motion to ``out``.
+
+    Returns
+    -------
+    Job
+        The job after the capture; the motion was written atomically and recorded in the
+        folder's manifest (an existing file svgretarget did not write is refused unless
+        ``spec.force``).
+    """
+    import dataclasses
+    import os
+
+    from .io import manifest, motion
+    from .io.svgout import atomic_write
+    from .pipeline import split_capture
+
+    path = os.path.abspath(out)
+    before, _ = split_capture(spec)
+    manifest.check([path], spec.force)
+    job = run_from(Job(spec=dataclasses.replace(spec, pipeline=before), progress=progress))
+    from svgretarget.stages.io import motion_of
+
+    text = motion.to_json(motion_of(job))
+    atomic_write(path, text)
+    manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
+    return job
+
+
+def apply(motion_file: str, target_keys: str, output: OutputSpec, write_options: dict | None = None,
+          force: bool = False, progress=None, base_dir: str = ".") -> Job:
+    """Retarget a saved motion onto target keys and write the outputs ``output`` asks for.
+
+    The target goes through the same load, sample, register, retarget and write stages as in a
+    run (sampled like the capture), so the bytes are the same as the run's.
+    """
+    import os
+
+    from .config import parse_job
+    from .io import motion
+
+    mo = motion.load(motion_file)
+    data = {"source": {"keys": "-", "frames": "-"}, "target": {"keys": target_keys},
+            "output": {k: getattr(output, k) for k in ("frames", "animation", "layered", "fps")},
+            "pipeline": ["load", {"use": "sample", "with": {"samples": mo.samples}}, "register", "retarget",
+                         {"use": "write", "with": dict(write_options or {})}]}
+    spec = parse_job(data, os.path.abspath(base_dir), "command line", check=False)
+    import dataclasses
+
+    spec = dataclasses.replace(spec, source=None, force=force)
+    job = Job(spec=spec, fit=mo.fit, page=mo.page, frame_numbers=mo.frame_numbers, frame_labels=mo.frame_labels,
+              capture_digest=mo.digest, key_labels=mo.keys, motion_file=motion_file, progress=progress)
+    return run_from(job)

@@ -81,14 +81,22 @@ def _run(spec, quiet: bool, force: bool = False, skip: bool = False, workers: in
         job = run(spec, progress=bar)
     finally:
         bar.close()
+    _report(job, quiet)
+
+
+def _report(job, quiet: bool, summary: str | None = None) -> None:
+    """Warn about skipped frames; say what was written (or ``summary``)."""
     for label, reason in job.skipped:
         typer.echo(f"warning: skipped frame {label!r}: {reason}", err=True)
-    if not quiet:
+    if quiet:
+        return
+    skipped = f" ({len(job.skipped)} skipped)" if job.skipped else ""
+    if summary is None:
         frames = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))
         extra = [p for p in job.written if not os.path.basename(p).startswith("frame-")]
         where = f" to {job.spec.output.frames}" if frames else ""
-        skipped = f" ({len(job.skipped)} skipped)" if job.skipped else ""
-        typer.echo(f"wrote {frames} frames{where}{skipped}" + "".join(f", {p}" for p in extra))
+        summary = f"wrote {frames} frames{where}" + "".join(f", {p}" for p in extra)
+    typer.echo(summary + skipped)
 
 
 @app.command("run")
@@ -145,9 +153,8 @@ def capture(
     """Capture the source motion into a JSON file, to apply to any target later."""
     import dataclasses
 
+    from . import api
     from .config import load_job, parse_job
-    from .io import manifest, motion
-    from .pipeline import run_from, split_capture, Job
 
     try:
         if len(inputs) == 1 and inputs[0].lower().endswith((".yaml", ".yml")):
@@ -158,27 +165,13 @@ def capture(
                              os.getcwd(), "command line")
         else:
             raise typer.BadParameter("give a job file, or the source keys and the frames")
-        before, _ = split_capture(spec)
-        path = os.path.abspath(out)
-        spec = dataclasses.replace(spec, pipeline=before, force=force, skip_bad_frames=skip_bad_frames,
-                                   workers=workers)
-        manifest.check([path], force)
+        spec = dataclasses.replace(spec, force=force, skip_bad_frames=skip_bad_frames, workers=workers)
         bar = _Progress(quiet)
         try:
-            job = run_from(Job(spec=spec, progress=bar))
+            job = api.capture(spec, out, bar)
         finally:
             bar.close()
-        from svgretarget.stages.io import motion_of
-
-        text = motion.to_json(motion_of(job))
-        from .io.svgout import atomic_write
-
-        atomic_write(path, text)
-        manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
-        for label, reason in job.skipped:
-            typer.echo(f"warning: skipped frame {label!r}: {reason}", err=True)
-        if not quiet:
-            typer.echo(f"captured {job.fit.weights.shape[0]} frames to {out}")
+        _report(job, quiet, f"captured {job.fit.weights.shape[0]} frames to {out}")
     except SvgRetargetError as exc:
         _fail(exc)
 
@@ -197,58 +190,20 @@ def apply(
     force: bool = FORCE,
 ):
     """Retarget a saved motion onto a target, without capturing again."""
-    from .config import parse_job
-    from .io import motion
-    from .pipeline import Job, run_from
+    from . import api
+    from .config import OutputSpec
 
     try:
-        mo = motion.load(motion_file)
-        data = {"source": {"keys": "-", "frames": "-"}, "target": {"keys": target_keys},
-                "output": {"frames": out, "animation": animation, "layered": layered, "fps": fps},
-                "pipeline": ["load", {"use": "sample", "with": {"samples": mo.samples}}, "register",
-                             "retarget", {"use": "write", "with": {"precision": precision,
-                                                                   "curves": "polyline" if polyline else "bezier"}}]}
-        import dataclasses
-
-        from .pipeline import StageRegistry
-
-        spec = parse_job(data, os.getcwd(), "command line", check=False)
-        spec = dataclasses.replace(spec, source=None, force=force)
         bar = _Progress(quiet)
-        job = Job(spec=spec, fit=mo.fit, page=mo.page, frame_numbers=mo.frame_numbers,
-                  frame_labels=mo.frame_labels, capture_digest=mo.digest, progress=bar)
         try:
-            job = run_from(_keys_like(job, mo, motion_file, StageRegistry.installed()))
+            job = api.apply(motion_file, target_keys, OutputSpec(out, animation, layered, None, fps),
+                            {"precision": precision, "curves": "polyline" if polyline else "bezier"},
+                            force, bar, os.getcwd())
         finally:
             bar.close()
-        if not quiet:
-            n = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))
-            typer.echo(f"wrote {n} frames" + "".join(f", {p}" for p in job.written
-                                                    if not os.path.basename(p).startswith("frame-")))
+        _report(job, quiet)
     except SvgRetargetError as exc:
         _fail(exc)
-
-
-def _keys_like(job, mo, motion_file, registry):
-    """Load the target first, so its keys can be checked against (and ordered like) the motion's."""
-    import dataclasses
-
-    from .errors import InputError
-    from .io.svgread import Document
-
-    load = registry.get("load")(job.spec.pipeline[0].config)
-    job = load(job)
-    layers = job.target_keys.layers
-    if len(layers) != len(mo.keys):
-        raise InputError(f"key count mismatch: {motion_file} was captured with {len(mo.keys)} key poses, "
-                         f"{job.spec.target.keys} has {len(layers)}")
-    labels = [d.label for d in layers]
-    if set(labels) == set(mo.keys) and len(set(labels)) == len(labels) and labels != list(mo.keys):
-        by = {d.label: d for d in layers}
-        job = dataclasses.replace(job, target_keys=Document(job.target_keys.path, job.target_keys.page,
-                                                             tuple(by[k] for k in mo.keys)))
-    rest = dataclasses.replace(job.spec, pipeline=job.spec.pipeline[1:])
-    return dataclasses.replace(job, spec=rest)
 
 
 @app.command()

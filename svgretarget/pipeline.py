@@ -48,6 +48,8 @@ class Job:
     frame_numbers: tuple = ()  # 1-based source number of each frame kept (others were skipped)
     frame_labels: tuple = ()  # label of each frame kept
     capture_digest: str = ""  # of the capture's inputs and settings (set when a motion is applied)
+    key_labels: tuple = ()  # the source key labels of an applied motion
+    motion_file: str = ""  # the motion file applied, for messages
     skipped: tuple = ()  # (frame label, reason) of frames skipped
     page: Any = None  # Page of the source frames
     source_samples: Any = None  # complex (K, N): the driving contour of each source key
