@@ -202,3 +202,21 @@ def test_workers_give_the_same_bytes(hop, tmp_path):
             assert (hop / "out1" / n).read_bytes() == (hop / "out2" / n).read_bytes()
     a1, a2 = (hop / "a1.svg").read_text(), (hop / "a2.svg").read_text()
     assert a1 == a2
+
+
+def test_debug_shows_the_traceback(hop):
+    from svgretarget.errors import InputError
+
+    (hop / "bad.yaml").write_text("source: {keys: nope.svg, frames: source_frames.svg}\n"
+                                  "target: {keys: target_keys.svg}\noutput: {frames: out}\n")
+    res = runner.invoke(app, ["--debug", "run", str(hop / "bad.yaml")])
+    assert res.exit_code != 0 and isinstance(res.exception, InputError)
+
+
+def test_python_dash_m(hop):
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "svgretarget", "validate", str(hop / "job.yaml")],
+                         capture_output=True, text=True)
+    assert res.returncode == 0 and "ok (7 stages" in res.stdout

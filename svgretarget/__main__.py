@@ -1,0 +1,5 @@
+"""``python -m svgretarget``: the same as the ``svgretarget`` command."""
+
+from .cli import entry
+
+entry()
