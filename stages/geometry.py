@@ -12,6 +12,7 @@ from svgretarget.core.contour import degenerate_reason, orient, resample, signed
 from svgretarget.core.fourier import descriptors
 from svgretarget.core.register import register_keys
 from svgretarget.errors import InputError
+from svgretarget.io.svgread import match_labels
 from svgretarget.pipeline import Job, PartLayout
 
 
@@ -49,14 +50,11 @@ def _outlines(drawing, names) -> list[tuple[tuple[str, int], np.ndarray]]:
 
 def _match(reference, other, drawing, ref_drawing) -> list[np.ndarray]:
     """``other``'s outlines in ``reference``'s order: by part label when unique and alike, else order."""
-    ref_keys = [k for k, _ in reference]
-    own = dict(other)
-    if len(own) == len(other) and len(set(ref_keys)) == len(ref_keys) and set(own) == set(ref_keys):
-        return [own[k] for k in ref_keys]
     if len(other) != len(reference):
         raise InputError(f"{_where(drawing)} has {len(other)} closed source outlines, "
                          f"{_where(ref_drawing)} has {len(reference)}")
-    return [z for _, z in other]
+    order = match_labels([k for k, _ in reference], [k for k, _ in other])
+    return [other[i][1] for i in order]
 
 
 def _pair_parts(keys) -> list[list]:
@@ -65,15 +63,10 @@ def _pair_parts(keys) -> list[list]:
     labels = [p.label for p in first]
     out = []
     for d in keys:
-        own = [p.label for p in d.parts]
-        if len(own) != len(first):
-            raise InputError(f"{_where(d)} has {len(own)} parts, {_where(keys[0])} has {len(first)}: "
+        if len(d.parts) != len(first):
+            raise InputError(f"{_where(d)} has {len(d.parts)} parts, {_where(keys[0])} has {len(first)}: "
                              "every key needs the same parts")
-        if len(set(labels)) == len(labels) and set(own) == set(labels):
-            by = {p.label: p for p in d.parts}
-            out.append([by[name] for name in labels])
-        else:
-            out.append(list(d.parts))
+        out.append([d.parts[i] for i in match_labels(labels, [p.label for p in d.parts])])
     return out
 
 

@@ -29,11 +29,8 @@ def _pair_keys(sl: list[str], where: str, tgt: svgread.Document) -> svgread.Docu
     if len(sl) != len(tgt.layers):
         raise InputError(f"key count mismatch: {where} has {len(sl)} key poses, "
                          f"{tgt.path} has {len(tgt.layers)}")
-    tl = [d.label for d in tgt.layers]
-    if len(set(sl)) == len(sl) and set(sl) == set(tl) and sl != tl:
-        by = {d.label: d for d in tgt.layers}
-        return dataclasses.replace(tgt, layers=tuple(by[name] for name in sl))
-    return tgt
+    order = svgread.match_labels(sl, [d.label for d in tgt.layers])
+    return dataclasses.replace(tgt, layers=tuple(tgt.layers[i] for i in order))
 
 
 class Load:

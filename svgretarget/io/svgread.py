@@ -197,6 +197,15 @@ class _Reader:
             self.collect(child, m, merged, where, out, depth + 1)
 
 
+def match_labels(reference: list, labels: list) -> list[int]:
+    """Indices putting ``labels`` in ``reference``'s order when both hold the same unique labels;
+    otherwise document order (the caller has checked the counts)."""
+    if len(set(reference)) == len(reference) == len(labels) and set(labels) == set(reference):
+        where = {name: i for i, name in enumerate(labels)}
+        return [where[name] for name in reference]
+    return list(range(len(labels)))
+
+
 def _is_layer(el) -> bool:
     return _local(el.tag) == "g" and el.get(f"{{{INKSCAPE_NS}}}groupmode") == "layer"
 

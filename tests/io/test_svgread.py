@@ -98,3 +98,11 @@ def test_bad_files_name_the_problem(tmp_path, content, message):
 def test_missing_file():
     with pytest.raises(InputError, match="no such file"):
         read_layers("/nonexistent/x.svg")
+
+
+def test_match_labels():
+    from svgretarget.io.svgread import match_labels
+
+    assert match_labels(["a", "b", "c"], ["c", "a", "b"]) == [1, 2, 0]
+    assert match_labels(["a", "b"], ["a", "x"]) == [0, 1]  # not alike: document order
+    assert match_labels(["a", "a"], ["a", "a"]) == [0, 1]  # not unique: document order
