@@ -44,10 +44,11 @@ def _fail(exc: BaseException) -> None:
 
 
 class _Progress:
-    """A one-line progress bar on stderr, shown only once a run has taken more than a second."""
+    """A one-line progress bar on stderr, shown only on a terminal and once a run has taken more
+    than a second."""
 
     def __init__(self, quiet: bool):
-        self.quiet = quiet
+        self.quiet = quiet or not sys.stderr.isatty()
         self.start = time.perf_counter()
         self.shown = False
 
