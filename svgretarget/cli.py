@@ -57,7 +57,8 @@ class _Progress:
             return
         width = 30
         fill = int(width * done / max(total, 1))
-        sys.stderr.write(f"\r{stage:>8} [{'#' * fill}{'.' * (width - fill)}] {done}/{total}")
+        # \033[K clears what a longer line before left on the terminal
+        sys.stderr.write(f"\r{stage:>10} [{'#' * fill}{'.' * (width - fill)}] {done}/{total}\033[K")
         sys.stderr.flush()
         self.shown = True
 
