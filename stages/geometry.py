@@ -148,6 +148,8 @@ class Sample:
 @dataclass(frozen=True)
 class RegisterConfig:
     reference: int = option(1, "the key (1-based) the others are aligned to", min=1)
+    emphasis: float = option(2.0, "start points are aligned on the coarse shape: frequency w weighs "
+                                  "1/|w|**emphasis (0: all alike)", min=0.0)
 
 
 class Register:
@@ -170,11 +172,11 @@ class Register:
         closed = [c for part in job.target_layout for c in part.closed]
         for p, is_closed in enumerate(closed):
             if is_closed:  # open paths keep their start: it is a real correspondence
-                tgt[:, p], _ = register_keys(tgt[:, p], ref)
+                tgt[:, p], _ = register_keys(tgt[:, p], ref, self.config.emphasis)
         if job.source_samples is None:  # applying a saved motion: the target alone
             return dataclasses.replace(job, target_desc=tgt)
         src = descriptors(job.source_samples)
         for p in range(src.shape[1]):
-            src[:, p], _ = register_keys(src[:, p], ref)
+            src[:, p], _ = register_keys(src[:, p], ref, self.config.emphasis)
         return dataclasses.replace(job, source_desc=src, frame_desc=descriptors(job.frame_samples),
                                    target_desc=tgt)
