@@ -217,6 +217,7 @@ def test_python_dash_m(hop):
     import subprocess
     import sys
 
+    # run outside the repository, so that the installed package is imported, not the source tree
     res = subprocess.run([sys.executable, "-m", "svgretarget", "validate", str(hop / "job.yaml")],
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, cwd=hop)
     assert res.returncode == 0 and "ok (7 stages" in res.stdout
