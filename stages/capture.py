@@ -234,5 +234,7 @@ class Retarget:
     def __call__(self, job: Job) -> Job:
         from svgretarget.core.weights import retarget
 
-        desc = retarget(job.target_desc, job.fit)
+        n = job.fit.weights.shape[0]
+        desc = np.concatenate([retarget(job.target_desc, take(job.fit, slice(i, i + CHUNK)))
+                               for i in range(0, n, CHUNK)])
         return dataclasses.replace(job, result=contour(desc, self.config.samples), result_desc=desc)

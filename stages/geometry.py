@@ -100,12 +100,13 @@ class Sample:
         main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
         ref = [ref[main]] + ref[:main] + ref[main + 1:]
         src = np.stack([[resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])] for d in keys])
-        dense, numbers, labels, skipped = [], [], [], []
+        samples, numbers, labels, skipped = [], [], [], []
         for i, d in enumerate(job.frames):
             try:
                 if d.error:
                     raise InputError(d.error)
-                dense.append(tuple(_match(ref, _outlines(d, names), d, keys[0])))
+                # resampled at once: a frame's dense outline is not kept once it has been read
+                samples.append([resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])])
                 numbers.append(i + 1)
                 labels.append(d.label)
             except InputError as exc:
@@ -113,9 +114,9 @@ class Sample:
                     raise
                 skipped.append((d.label, str(exc)))
             job.tick("sample", i + 1, len(job.frames))
-        if not dense:
+        if not samples:
             raise InputError(f"{job.spec.source.frames}: no usable frames")
-        frames = np.stack([[resample(z, n) for z in zs] for zs in dense])
+        frames = np.array(samples)
         return dataclasses.replace(job, source_samples=src, frame_samples=frames,
                                    frame_numbers=tuple(numbers), frame_labels=tuple(labels),
                                    skipped=tuple(skipped))

@@ -52,26 +52,9 @@ class Load:
             return dataclasses.replace(job, target_keys=_pair_keys(list(job.key_labels), job.motion_file, tgt))
         src = svgread.read_layers(spec.source.keys, hidden)
         tgt = _pair_keys([d.label for d in src.layers], src.path, tgt)
-        tolerant = spec.skip_bad_frames
-        files = svgread.frame_files(spec.source.frames)
-        if files is None:
-            doc = svgread.read_layers(spec.source.frames, hidden, tolerant=tolerant)
-            frames, page = doc.layers, doc.page
-        else:
-            frames, page = [], None
-            for i, f in enumerate(files):
-                try:
-                    d, p = svgread.read_drawing(f)
-                    page = page or p
-                except InputError as exc:
-                    if not tolerant:
-                        raise
-                    d = svgread.Drawing(os.path.splitext(os.path.basename(f))[0], (), f, str(exc))
-                frames.append(d)
-                job.tick("load", i + 1, len(files))
-            if page is None:
-                raise InputError(f"{spec.source.frames}: no frame could be read")
-        return dataclasses.replace(job, source_keys=src, target_keys=tgt, frames=tuple(frames), page=page)
+        # frames are read one at a time as the sample stage asks for them
+        frames = svgread.FrameSource(spec.source.frames, hidden, tolerant=spec.skip_bad_frames)
+        return dataclasses.replace(job, source_keys=src, target_keys=tgt, frames=frames, page=frames.page)
 
 
 @dataclass(frozen=True)

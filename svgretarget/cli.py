@@ -240,7 +240,8 @@ def preview(
 
         wcfg = writers[0].config if writers else reg.get("write").Config()
         outs = output_frames(job, wcfg)
-        kept = [job.frames[n - 1] for n in job.frame_numbers]
+        drawn = list(job.frames)
+        kept = [drawn[n - 1] for n in job.frame_numbers]
         text = preview_html(job.page, [drawing_parts(d) for d in kept], outs,
                             [drawing_parts(d) for d in job.source_keys.layers],
                             [drawing_parts(d) for d in job.target_keys.layers],

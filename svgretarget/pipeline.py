@@ -44,7 +44,7 @@ class Job:
     spec: Any
     source_keys: Any = None  # svgretarget.io.svgread.Document
     target_keys: Any = None  # Document
-    frames: tuple = ()  # Drawing per frame
+    frames: Any = ()  # the frames' Drawings, a sequence (svgretarget.io.svgread.FrameSource reads lazily)
     frame_numbers: tuple = ()  # 1-based source number of each frame kept (others were skipped)
     frame_labels: tuple = ()  # label of each frame kept
     capture_digest: str = ""  # of the capture's inputs and settings (set when a motion is applied)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import glob as globmod
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -125,11 +126,12 @@ def _parse_xml(path: str):
 
 
 class _Reader:
-    def __init__(self, path: str, root, include_hidden: bool):
+    def __init__(self, path: str, root, include_hidden: bool, ids: dict | None = None):
         self.path = path
         self.root = root
         self.include_hidden = include_hidden
-        self.ids = {el.get("id"): el for el in root.iter() if el.get("id")}
+        self.ids = {el.get("id"): el for el in root.iter() if el.get("id")} if ids is None else ids
+        self.missing = None  # raised instead of an error for a <use> of an unseen element
 
     def label(self, el, default: str) -> str:
         return el.get(f"{{{INKSCAPE_NS}}}label") or el.get("id") or default
@@ -162,6 +164,8 @@ class _Reader:
             ref = el.get(f"{{{XLINK_NS}}}href") or el.get("href") or ""
             target = self.ids.get(ref.lstrip("#"))
             if target is None:
+                if self.missing is not None:
+                    raise self.missing()
                 raise InputError(f"{self.path}: {where}: <use> points to missing element {ref!r}")
             x = number(el.get("x"), 0.0)
             y = number(el.get("y"), 0.0)
@@ -238,22 +242,202 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
         groups = [el for el in root if _local(el.tag) == "g"]
     if not groups:
         raise InputError(f"{path}: no layers or top-level groups: expected one per pose")
-    layers = []
-    base = parse_transform(root.get("transform")) if root.get("transform") else np.eye(3)
-    for i, g in enumerate(groups, start=1):
-        label = reader.label(g, f"layer-{i}")
-        parts: list[Part] = []
-        try:
-            reader.collect(g, base, {}, f"layer {label!r}", parts)
-            if not parts:
-                raise InputError(f"{path}: layer {label!r} has no drawable paths")
-        except InputError as exc:
-            if not tolerant:
-                raise
-            layers.append(Drawing(label, (), path, str(exc)))
-            continue
-        layers.append(Drawing(label, tuple(parts), path))
+    base = _base(root)
+    layers = [_layer(reader, g, i, base, tolerant) for i, g in enumerate(groups, start=1)]
     return Document(path, _page(root), tuple(layers))
+
+
+def _base(root) -> np.ndarray:
+    return parse_transform(root.get("transform")) if root.get("transform") else np.eye(3)
+
+
+def _layer(reader: "_Reader", g, i: int, base: np.ndarray, tolerant: bool) -> Drawing:
+    """One layer (or top-level group) as a drawing; with ``tolerant``, a failure becomes ``error``."""
+    label = reader.label(g, f"layer-{i}")
+    parts: list[Part] = []
+    try:
+        reader.collect(g, base, {}, f"layer {label!r}", parts)
+        if not parts:
+            raise InputError(f"{reader.path}: layer {label!r} has no drawable paths")
+    except InputError as exc:
+        if not tolerant:
+            raise
+        return Drawing(label, (), reader.path, str(exc))
+    return Drawing(label, tuple(parts), reader.path)
+
+
+class _NeedsWholeDocument(Exception):
+    """A layer uses an element outside itself and <defs>: read the file the ordinary way."""
+
+
+class FrameSource(Sequence):
+    """The source frames, read one at a time: a folder or glob of files, or the layers of one
+    file (parsed incrementally, each layer dropped once it has been read), so that a long
+    sequence does not have to sit in memory as XML and dense outlines at once.
+
+    ``len()`` is known up front, iteration yields :class:`Drawing` objects in order, and
+    ``page`` is the page of the frames. A layer that uses an element of another layer falls back
+    to reading the whole file.
+    """
+
+    def __init__(self, spec: str, include_hidden_layers: bool = True, tolerant: bool = False):
+        self.spec = spec
+        self.include_hidden = include_hidden_layers
+        self.tolerant = tolerant
+        self.files = frame_files(spec)
+        if self.files is None:
+            root_attrs, self._count, self._layers_mode = _scan(spec)
+            self.page = Page(root_attrs.get("width"), root_attrs.get("height"), root_attrs.get("viewBox"))
+        else:
+            self._count = len(self.files)
+            self.page = None
+            for f in self.files:
+                try:
+                    self.page = _page(_parse_xml(f))
+                    break
+                except InputError:
+                    if not tolerant:
+                        raise
+            if self.page is None:
+                raise InputError(f"{spec}: no frame could be read")
+
+    def __len__(self) -> int:
+        return self._count
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        i %= len(self)
+        if self.files is not None:
+            return self._file(self.files[i])
+        for j, d in enumerate(self):
+            if j == i:
+                return d
+        raise IndexError(i)
+
+    def _file(self, path: str) -> Drawing:
+        try:
+            return read_drawing(path)[0]
+        except InputError as exc:
+            if not self.tolerant:
+                raise
+            return Drawing(os.path.splitext(os.path.basename(path))[0], (), path, str(exc))
+
+    def __iter__(self):
+        if self.files is not None:
+            for f in self.files:
+                yield self._file(f)
+            return
+        try:
+            yield from self._stream()
+        except _NeedsWholeDocument:
+            # restart from the whole document, skipping the frames already given
+            done = self._given
+            for d in read_layers(self.spec, self.include_hidden, self.tolerant).layers[done:]:
+                yield d
+
+    def _stream(self):
+        import defusedxml.ElementTree as ET
+
+        self._given = 0
+        depth = 0
+        root = None
+        defs_ids: dict = {}
+        index = 0
+        base = None
+        reader = None
+        for event, el in _iterparse(self.spec, ET):
+            if event == "start":
+                depth += 1
+                if depth == 1:
+                    root = el
+                    base = _base(root)
+                    reader = _Reader(self.spec, root, self.include_hidden, ids={})
+                continue
+            depth -= 1
+            if depth != 1:
+                continue
+            # a child of the root has been read whole
+            tag = _local(el.tag)
+            counts = _is_layer(el) if self._layers_mode else tag == "g"
+            if not counts:
+                defs_ids.update({e.get("id"): e for e in el.iter() if e.get("id")})
+                continue
+            index += 1
+            reader.ids = dict(defs_ids)
+            reader.ids.update({e.get("id"): e for e in el.iter() if e.get("id")})
+            reader.missing = _NeedsWholeDocument
+            d = _layer(reader, el, index, base, self.tolerant)
+            self._given += 1
+            yield d
+            el.clear()
+            root.remove(el)
+
+
+def _iterparse(path: str, ET):
+    """``iterparse`` events of a file, with the same errors as :func:`_parse_xml`."""
+    from defusedxml import DefusedXmlException
+
+    try:
+        it = ET.iterparse(path, events=("start", "end"), forbid_dtd=False, forbid_entities=True,
+                          forbid_external=True)
+        for item in it:
+            yield item
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except DefusedXmlException as exc:
+        raise InputError(f"{path}: refused unsafe XML ({type(exc).__name__}): entities are not allowed") from None
+    except ET.ParseError as exc:
+        line, col = getattr(exc, "position", (0, 0))
+        raise InputError(f"{path}:{line}:{col}: malformed XML: {exc.msg if hasattr(exc, 'msg') else exc}") from None
+
+
+def _scan(path: str):
+    """Root attributes, the number of frames, and whether layers (not plain groups) are frames.
+
+    Checks the file the way :func:`read_layers` would (parse errors, root element, no frames).
+    """
+    import defusedxml.ElementTree as ET
+
+    _parse_xml_head(path)
+    depth = 0
+    attrs: dict = {}
+    layers = groups = 0
+    for event, el in _iterparse(path, ET):
+        if event == "start":
+            depth += 1
+            if depth == 1:
+                if _local(el.tag) != "svg":
+                    raise InputError(f"{path}: not an SVG file (root element is <{_local(el.tag)}>)")
+                attrs = dict(el.attrib)
+                root = el
+            elif depth == 2:
+                layers += _is_layer(el)
+                groups += _local(el.tag) == "g"
+            continue
+        depth -= 1
+        if depth == 1:
+            root.remove(el)  # keep the scan's memory flat too
+    if not (layers or groups):
+        raise InputError(f"{path}: no layers or top-level groups: expected one per pose")
+    return attrs, (layers or groups), bool(layers)
+
+
+def _parse_xml_head(path: str) -> None:
+    """The file checks of :func:`_parse_xml` that need no parse: exists, is a file, not empty."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4096)
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a folder, expected an SVG file") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+    if not head.strip():
+        raise InputError(f"{path}: the file is empty")
 
 
 def read_drawing(path: str) -> tuple[Drawing, Page]:
