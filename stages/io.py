@@ -159,7 +159,7 @@ class Write:
         manifest.check(planned, job.spec.force)
         meta = metadata(__version__, self.digest(job))
         written: list[str] = []
-        by_folder: dict[str, dict[str, bytes]] = {}
+        by_folder: dict[str, dict[str, str]] = {}
         for i, parts in enumerate(frames if out.frames else []):
             self._put(planned[i], frame_svg(job.page, parts, prec, meta), by_folder, written)
             job.tick("write", i + 1, count)
@@ -186,5 +186,5 @@ class Write:
     def _put(path: str, text: str, by_folder: dict, written: list) -> None:
         atomic_write(path, text)
         folder, name = os.path.split(os.path.abspath(path))
-        by_folder.setdefault(folder, {})[name] = text.encode("utf-8")
+        by_folder.setdefault(folder, {})[name] = manifest.digest(text.encode("utf-8"))
         written.append(path)

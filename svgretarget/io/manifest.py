@@ -62,8 +62,9 @@ def check(paths: list[str], force: bool) -> None:
                          f"since): {', '.join(bad[:3])}{more}; use --force to overwrite them")
 
 
-def record(folder: str, written: dict[str, bytes], stale_prefix: str | None = None) -> list[str]:
-    """Add written files to the folder's manifest; remove our own stale files matching a prefix.
+def record(folder: str, written: dict[str, bytes | str], stale_prefix: str | None = None) -> list[str]:
+    """Add written files (``{name: bytes written, or their digest}``) to the folder's manifest;
+    remove our own stale files matching a prefix.
 
     Returns the stale files removed (frames of an earlier, longer run, unchanged since).
     """
@@ -82,7 +83,7 @@ def record(folder: str, written: dict[str, bytes], stale_prefix: str | None = No
                     os.unlink(path)
                     removed.append(path)
                 known.pop(name)
-    known.update({name: digest(data) for name, data in written.items()})
+    known.update({name: data if isinstance(data, str) else digest(data) for name, data in written.items()})
     text = json.dumps({"tool": "svgretarget", "files": dict(sorted(known.items()))}, indent=1) + "\n"
     atomic_write(os.path.join(folder, NAME), text)
     return removed
