@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from svgretarget.config import load_job
 from svgretarget.errors import SvgRetargetError
 from svgretarget.io.geometry import path_to_polylines
-from svgretarget.io.svgread import read_drawing, read_layers
+from svgretarget.io.svgread import FrameSource, read_drawing, read_layers
 
 N = int(os.environ.get("SVGRETARGET_FUZZ", "150"))
 FUZZ = settings(max_examples=N, deadline=None, suppress_health_check=list(HealthCheck))
@@ -72,7 +72,7 @@ def test_path_data_parser(d):
 def test_svg_reader(tmp_path_factory, data):
     f = tmp_path_factory.mktemp("fz") / "x.svg"
     f.write_bytes(data)
-    for reader in (read_layers, read_drawing):
+    for reader in (read_layers, read_drawing, lambda p: list(FrameSource(p, tolerant=True))):
         try:
             reader(str(f))
         except SvgRetargetError:

@@ -106,3 +106,68 @@ def test_match_labels():
     assert match_labels(["a", "b", "c"], ["c", "a", "b"]) == [1, 2, 0]
     assert match_labels(["a", "b"], ["a", "x"]) == [0, 1]  # not alike: document order
     assert match_labels(["a", "a"], ["a", "a"]) == [0, 1]  # not unique: document order
+
+
+def _layered(tmp_path, body, name="f.svg"):
+    f = tmp_path / name
+    f.write_text('<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
+                 'xmlns:xlink="http://www.w3.org/1999/xlink" width="10" height="20" viewBox="0 0 10 20">'
+                 + body + "</svg>")
+    return str(f)
+
+
+def _same(a, b):
+    assert [d.label for d in a] == [d.label for d in b]
+    for x, y in zip(a, b):
+        assert len(x.parts) == len(y.parts)
+        for p, q in zip(x.parts, y.parts):
+            assert p.label == q.label and p.style == q.style and p.closed == q.closed
+            assert all(np.array_equal(u, v) for u, v in zip(p.contours, q.contours))
+
+
+def test_frame_source_streams_the_same_layers(tmp_path):
+    from svgretarget.io.svgread import FrameSource
+
+    body = ('<defs><circle id="dot" r="2"/></defs>'
+            + "".join(f'<g inkscape:groupmode="layer" inkscape:label="f{i}" transform="translate({i},0)">'
+                      f'<path d="M0,0 L{i + 1},0 L0,3 Z"/><use xlink:href="#dot" x="{i}"/></g>' for i in range(5)))
+    path = _layered(tmp_path, body)
+    src = FrameSource(path)
+    assert len(src) == 5 and src.page.viewbox == "0 0 10 20"
+    _same(list(src), read_layers(path).layers)
+    _same([src[3]], [read_layers(path).layers[3]])
+    _same(list(src), list(src))  # iterable again
+
+
+def test_frame_source_falls_back_for_uses_across_layers(tmp_path):
+    from svgretarget.io.svgread import FrameSource
+
+    body = ('<g inkscape:groupmode="layer" inkscape:label="a"><path id="shape" d="M0,0 L4,0 L0,4 Z"/></g>'
+            '<g inkscape:groupmode="layer" inkscape:label="b"><use xlink:href="#shape" x="2"/></g>')
+    path = _layered(tmp_path, body)
+    _same(list(FrameSource(path)), read_layers(path).layers)
+
+
+def test_frame_source_groups_folders_and_errors(tmp_path):
+    from svgretarget.io.svgread import FrameSource
+
+    groups = _layered(tmp_path, '<g id="one"><path d="M0,0 L1,0 L1,1 Z"/></g><g id="two"><path d="M0,0 L2,0 L2,2 Z"/></g>')
+    assert [d.label for d in FrameSource(groups)] == ["one", "two"]
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for name in ("b.svg", "a.svg"):
+        (folder / name).write_text(open(groups).read())
+    (folder / "c.svg").write_text("<svg xmlns='http://www.w3.org/2000/svg'><g>")
+    src = FrameSource(str(folder), tolerant=True)
+    got = list(src)
+    assert [d.label for d in got] == ["a", "b", "c"] and got[2].error and "malformed XML" in got[2].error
+    with pytest.raises(InputError, match="c.svg"):
+        list(FrameSource(str(folder)))
+    bad = _layered(tmp_path, '<g inkscape:groupmode="layer" inkscape:label="x"><text>no paths</text></g>', "e.svg")
+    assert FrameSource(bad, tolerant=True)[0].error.endswith("layer 'x' has no drawable paths")
+    with pytest.raises(InputError, match="no layers or top-level groups"):
+        FrameSource(_layered(tmp_path, "<rect width='1' height='1'/>", "n.svg"))
+    broken = tmp_path / "broken.svg"
+    broken.write_text("<svg xmlns='http://www.w3.org/2000/svg'>\n<g>\n</svg>")
+    with pytest.raises(InputError, match=r"broken.svg:3:\d+: malformed XML"):
+        FrameSource(str(broken))
