@@ -13,7 +13,8 @@ from svgretarget.errors import InputError
 from svgretarget import __version__
 from svgretarget.io import manifest, motion, svgread
 from svgretarget.io.provenance import capture_digest, output_digest
-from svgretarget.io.svgout import OutPart, animation_svg, atomic_write, frame_svg, layered_svg, metadata
+from svgretarget.io.svgout import (OutPart, animation_svg, atomic_write, frame_svg, layered_svg, metadata,
+                                   with_path_data)
 from svgretarget.pipeline import Job, output_steps, settings, split_capture
 
 
@@ -143,7 +144,7 @@ class Write:
         prec = self.config.precision
         count = job.result.shape[0]
         numbers = job.frame_numbers or tuple(range(1, count + 1))
-        frames = output_frames(job, self.config)
+        frames = [with_path_data(parts, prec) for parts in output_frames(job, self.config)]
         planned: list[str] = []
         if out.frames:
             if os.path.exists(out.frames) and not os.path.isdir(out.frames):

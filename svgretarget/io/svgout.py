@@ -23,6 +23,13 @@ class OutPart:
     contours: tuple  # per subpath: polygon (N,) or cubic Bézier control points (S, 4), complex
     style: tuple = ()
     closed: tuple = ()  # per contour; empty means all closed
+    d: str = ""  # the path data, when already formatted (see :func:`with_path_data`)
+
+
+def with_path_data(parts: list[OutPart], precision: int) -> list[OutPart]:
+    """The parts with their path data formatted once, for outputs that share them."""
+    return [OutPart(p.label, p.contours, p.style, p.closed, path_data(p.contours, precision, p.closed))
+            for p in parts]
 
 
 def _num(v: float, precision: int) -> str:
@@ -119,7 +126,7 @@ def _finish(dwg, meta: str | None) -> str:
 
 def _paths(dwg, parent, parts: list[OutPart], precision: int, suffix: str = "") -> None:
     for p in parts:
-        el = dwg.path(d=path_data(p.contours, precision, p.closed), id=p.label + suffix)
+        el = dwg.path(d=p.d or path_data(p.contours, precision, p.closed), id=p.label + suffix)
         parent.add(_styled(el, p.style))
 
 
@@ -171,7 +178,7 @@ def animation_svg(page: Page, frames: list[list[OutPart]], fps: float, precision
     else:
         times = ";".join(_num(i / count, 6) for i in range(count))
     for j, first in enumerate(frames[0]):
-        values = [path_data(fr[j].contours, precision, fr[j].closed) for fr in frames]
+        values = [fr[j].d or path_data(fr[j].contours, precision, fr[j].closed) for fr in frames]
         if interpolate:
             values.append(values[0])
         el = _styled(dwg.path(d=values[0], id=first.label), first.style)
