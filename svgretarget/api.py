@@ -1,6 +1,10 @@
-"""A Python entry point over the pipeline for outlines already in memory (no SVG files)."""
+"""The library's entry points: the pipeline on outlines in memory, and capture and apply as
+functions (the ``capture`` and ``apply`` commands call these)."""
 
 from __future__ import annotations
+
+import dataclasses
+import os
 
 import numpy as np
 
@@ -68,9 +72,6 @@ def capture(spec: JobSpec, out: str, progress=None):
         folder's manifest (an existing file svgretarget did not write is refused unless
         ``spec.force``).
     """
-    import dataclasses
-    import os
-
     from .io import manifest, motion
     from .io.svgout import atomic_write
     from .pipeline import split_capture
@@ -94,8 +95,6 @@ def apply(motion_file: str, target_keys: str, output: OutputSpec, write_options:
     The target goes through the same load, sample, register, retarget and write stages as in a
     run (sampled like the capture), so the bytes are the same as the run's.
     """
-    import os
-
     from .config import parse_job
     from .io import motion
 
@@ -105,8 +104,6 @@ def apply(motion_file: str, target_keys: str, output: OutputSpec, write_options:
             "pipeline": ["load", {"use": "sample", "with": {"samples": mo.samples}}, "register", "retarget",
                          {"use": "write", "with": dict(write_options or {})}]}
     spec = parse_job(data, os.path.abspath(base_dir), "command line", check=False)
-    import dataclasses
-
     spec = dataclasses.replace(spec, source=None, force=force)
     job = Job(spec=spec, fit=mo.fit, page=mo.page, frame_numbers=mo.frame_numbers, frame_labels=mo.frame_labels,
               capture_digest=mo.digest, key_labels=mo.keys, motion_file=motion_file, progress=progress)
