@@ -179,5 +179,6 @@ class Register:
         src = descriptors(job.source_samples)
         for p in range(src.shape[1]):
             src[:, p], _ = register_keys(src[:, p], ref, self.config.emphasis)
-        return dataclasses.replace(job, source_desc=src, frame_desc=descriptors(job.frame_samples),
+        # the frames' descriptors replace their samples (one copy of a long sequence, not two)
+        return dataclasses.replace(job, source_desc=src, frame_desc=descriptors(job.frame_samples), frame_samples=None,
                                    target_desc=tgt)

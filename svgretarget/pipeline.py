@@ -52,12 +52,12 @@ class Job:
     motion_file: str = ""  # the motion file applied, for messages
     skipped: tuple = ()  # (frame label, reason) of frames skipped
     page: Any = None  # Page of the source frames
-    source_samples: Any = None  # complex (K, N): the driving contour of each source key
-    frame_samples: Any = None  # complex (F, N)
+    source_samples: Any = None  # complex (K, P, N): the closed source outlines in each key
+    frame_samples: Any = None  # complex (F, P, N); the register stage replaces them by frame_desc
     target_samples: Any = None  # complex (K, P, N): every target contour in each key
     target_layout: tuple = ()  # PartLayout per target part
-    source_desc: Any = None  # registered source key descriptors (K, N)
-    frame_desc: Any = None  # frame descriptors (F, N)
+    source_desc: Any = None  # registered source key descriptors (K, P, N)
+    frame_desc: Any = None  # frame descriptors (F, P, N)
     target_desc: Any = None  # registered target key descriptors (K, P, N)
     similarity: Any = None  # svgretarget.core.similarity.SimilarityFit
     fit: Any = None  # svgretarget.core.weights.Fit
