@@ -1,5 +1,6 @@
-"""Regenerate the frog-to-rabbit example: a frog hops in 3 key poses; a rabbit with ears, an eye
-and a tail hops the same way. Run from the repository root: ``python examples/frog_rabbit/make_example.py``.
+"""Regenerate the frog-to-rabbit example: a frog (a body and two pupils) hops in 3 key poses; a
+rabbit with ears, an eye and a tail hops the same way. The frog's three parts are captured
+together. Run from the repository root: ``python examples/frog_rabbit/make_example.py``.
 """
 
 from __future__ import annotations
@@ -21,16 +22,19 @@ def squash(z, sx, sy):
 
 
 def frog(pose):
+    """Body outline and two pupils (on the eye bumps)."""
     # y points down in SVG: -90 degrees is up
-    eyes = [-115 * DEG, -65 * DEG]
+    eyes = [-118 * DEG, -62 * DEG]
     if pose == "sit":
-        z = limbs_outline(eyes + [150 * DEG, 30 * DEG], [0.35, 0.35, 0.45, 0.45], width=[0.16, 0.16, 0.35, 0.35])
-        return squash(z, 1.25, 0.8)
-    if pose == "crouch":
-        z = limbs_outline(eyes + [165 * DEG, 15 * DEG], [0.3, 0.3, 0.6, 0.6], width=[0.15, 0.15, 0.3, 0.3])
-        return squash(z, 1.45, 0.62)
-    z = limbs_outline(eyes + [160 * DEG, 120 * DEG], [0.3, 0.3, 1.1, 0.5], width=[0.14, 0.14, 0.22, 0.3])
-    return squash(z, 1.1, 0.85) * np.exp(-1j * 15 * DEG)
+        legs, lengths, widths, (sx, sy), turn = [150 * DEG, 30 * DEG], [0.5, 0.5, 0.45, 0.45], [0.2, 0.2, 0.35, 0.35], (1.25, 0.8), 0
+    elif pose == "crouch":
+        legs, lengths, widths, (sx, sy), turn = [165 * DEG, 15 * DEG], [0.45, 0.45, 0.6, 0.6], [0.19, 0.19, 0.3, 0.3], (1.45, 0.62), 0
+    else:
+        legs, lengths, widths, (sx, sy), turn = [160 * DEG, 120 * DEG], [0.45, 0.45, 1.1, 0.5], [0.18, 0.18, 0.22, 0.3], (1.1, 0.85), -15
+    body = squash(limbs_outline(eyes + legs, lengths, width=widths), sx, sy)
+    pupils = [blob([], size=0.16, center=squash(1.32 * np.exp(1j * a), sx, sy)) for a in eyes]
+    rot = np.exp(1j * turn * DEG)
+    return [rot * body] + [rot * p for p in pupils]
 
 
 def rabbit(pose):
@@ -79,14 +83,19 @@ def main() -> None:
     tgt = [rabbit(k) for k in KEYS]
     rng = np.random.default_rng(3)
     frames = []
+    names = ["body", "left-pupil", "right-pupil"]
     for i, (w, x, h) in enumerate(motion()):
-        z = place(sum(wi * k for wi, k in zip(w, src)), x) - 1j * h
-        frames.append((f"frame {i + 1:02d}", [("body", bezier_path_data(redraw(z, int(rng.integers(0, len(z))))))]))
-    green = "fill:#6ab04c;stroke:#2d5a1d;stroke-width:2"
+        parts = []
+        for name, shapes in zip(names, zip(*src)):
+            z = place(sum(wi * k for wi, k in zip(w, shapes)), x) - 1j * h
+            parts.append((name, bezier_path_data(redraw(z, int(rng.integers(0, len(z)))), 48 if name == "body" else 16)))
+        frames.append((f"frame {i + 1:02d}", parts))
+    green = ["fill:#6ab04c;stroke:#2d5a1d;stroke-width:2", "fill:#1e272e", "fill:#1e272e"]
     with open(os.path.join(HERE, "source_keys.svg"), "w") as fh:
-        fh.write(layered_svg([(k, [("body", bezier_path_data(place(z)))]) for k, z in zip(KEYS, src)], styles=[green]))
+        fh.write(layered_svg([(k, [(name, bezier_path_data(place(z), 48 if name == "body" else 16))
+                                   for name, z in zip(names, parts)]) for k, parts in zip(KEYS, src)], styles=green))
     with open(os.path.join(HERE, "source_frames.svg"), "w") as fh:
-        fh.write(layered_svg(frames, styles=[green]))
+        fh.write(layered_svg(frames, styles=green))
     with open(os.path.join(HERE, "target_keys.svg"), "w") as fh:
         fh.write(layered_svg([(k, [("body", bezier_path_data(place(b))), ("tail", bezier_path_data(place(t), 16)),
                                    ("eye", bezier_path_data(place(e), 16))]) for k, (b, e, t) in zip(KEYS, tgt)],
