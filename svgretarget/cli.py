@@ -125,6 +125,8 @@ def retarget(
     frames: str = typer.Argument(..., help="Source frames: layered SVG, folder or glob."),
     out: str = typer.Option(..., "--out", "-o", help="Folder for the frames."),
     animation: Optional[str] = typer.Option(None, "--animation", help="Also write one animated SVG."),
+    layered: Optional[str] = typer.Option(None, "--layered", help="Also write one Inkscape file, a layer per frame."),
+    motion: Optional[str] = typer.Option(None, "--motion", help="Also save the captured motion (JSON)."),
     fps: float = typer.Option(12.0, "--fps", help="Frames per second of the animation."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     force: bool = FORCE,
@@ -135,7 +137,7 @@ def retarget(
     from .config import parse_job
 
     data = {"source": {"keys": source_keys, "frames": frames}, "target": {"keys": target_keys},
-            "output": {"frames": out, "animation": animation, "fps": fps}}
+            "output": {"frames": out, "animation": animation, "layered": layered, "motion": motion, "fps": fps}}
     try:
         _run(parse_job(data, os.getcwd(), "command line"), quiet, force, skip_bad_frames, workers)
     except SvgRetargetError as exc:

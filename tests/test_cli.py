@@ -76,8 +76,10 @@ def test_retarget_command_with_folder_of_frames(hop, tmp_path):
     assert len(os.listdir(folder)) == len(doc.layers)
     out = tmp_path / "o"
     res = runner.invoke(app, ["retarget", str(hop / "source_keys.svg"), str(hop / "target_keys.svg"),
-                              str(folder), "-o", str(out), "--animation", str(out / "a.svg")])
+                              str(folder), "-o", str(out), "--animation", str(out / "a.svg"),
+                              "--layered", str(out / "l.svg"), "--motion", str(out / "m.json")])
     assert res.exit_code == 0, res.output
+    assert (out / "l.svg").exists() and '"format": "svgretarget-motion"' in (out / "m.json").read_text()
     assert len([f for f in os.listdir(out) if f.startswith("frame-")]) == 24
     # the same frames as the layered job
     assert runner.invoke(app, ["run", "-q", str(hop / "job.yaml")]).exit_code == 0
