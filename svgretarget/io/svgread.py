@@ -98,13 +98,11 @@ def _parse_style(el) -> dict[str, str]:
     return props
 
 
-def _parse_xml(path: str):
-    import defusedxml.ElementTree as ET
-    from defusedxml import DefusedXmlException
-
+def _read(path: str, limit: int = -1) -> bytes:
+    """The file's bytes (the first ``limit`` of them), with the errors a user can act on."""
     try:
         with open(path, "rb") as fh:
-            data = fh.read()
+            data = fh.read(limit)
     except FileNotFoundError:
         raise InputError(f"{path}: no such file") from None
     except IsADirectoryError:
@@ -113,13 +111,28 @@ def _parse_xml(path: str):
         raise InputError(f"{path}: cannot read: {exc.strerror}") from None
     if not data.strip():
         raise InputError(f"{path}: the file is empty")
+    return data
+
+
+def _xml_error(path: str, exc: Exception) -> InputError:
+    """The one-line error for an XML parser's exception."""
+    from defusedxml import DefusedXmlException
+
+    if isinstance(exc, DefusedXmlException):
+        return InputError(f"{path}: refused unsafe XML ({type(exc).__name__}): entities are not allowed")
+    line, col = getattr(exc, "position", (0, 0))
+    return InputError(f"{path}:{line}:{col}: malformed XML: {getattr(exc, 'msg', exc)}")
+
+
+def _parse_xml(path: str):
+    import defusedxml.ElementTree as ET
+    from defusedxml import DefusedXmlException
+
+    data = _read(path)
     try:
         root = ET.fromstring(data, forbid_dtd=False, forbid_entities=True, forbid_external=True)
-    except DefusedXmlException as exc:
-        raise InputError(f"{path}: refused unsafe XML ({type(exc).__name__}): entities are not allowed") from None
-    except ET.ParseError as exc:
-        line, col = getattr(exc, "position", (0, 0))
-        raise InputError(f"{path}:{line}:{col}: malformed XML: {exc.msg if hasattr(exc, 'msg') else exc}") from None
+    except (DefusedXmlException, ET.ParseError) as exc:
+        raise _xml_error(path, exc) from None
     if _local(root.tag) != "svg":
         raise InputError(f"{path}: not an SVG file (root element is <{_local(root.tag)}>)")
     return root
@@ -387,11 +400,8 @@ def _iterparse(path: str, ET):
             yield item
     except FileNotFoundError:
         raise InputError(f"{path}: no such file") from None
-    except DefusedXmlException as exc:
-        raise InputError(f"{path}: refused unsafe XML ({type(exc).__name__}): entities are not allowed") from None
-    except ET.ParseError as exc:
-        line, col = getattr(exc, "position", (0, 0))
-        raise InputError(f"{path}:{line}:{col}: malformed XML: {exc.msg if hasattr(exc, 'msg') else exc}") from None
+    except (DefusedXmlException, ET.ParseError) as exc:
+        raise _xml_error(path, exc) from None
 
 
 def _scan(path: str):
@@ -401,7 +411,7 @@ def _scan(path: str):
     """
     import defusedxml.ElementTree as ET
 
-    _parse_xml_head(path)
+    _read(path, 4096)  # exists, is a file, is not empty: checked before any parsing
     depth = 0
     attrs: dict = {}
     layers = groups = 0
@@ -423,34 +433,6 @@ def _scan(path: str):
     if not (layers or groups):
         raise InputError(f"{path}: no layers or top-level groups: expected one per pose")
     return attrs, (layers or groups), bool(layers)
-
-
-def _parse_xml_head(path: str) -> None:
-    """The file checks of :func:`_parse_xml` that need no parse: exists, is a file, not empty."""
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(4096)
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise InputError(f"{path}: is a folder, expected an SVG file") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
-    if not head.strip():
-        raise InputError(f"{path}: the file is empty")
-
-
-def read_drawing(path: str) -> tuple[Drawing, Page]:
-    """Read a whole SVG file as one drawing (one frame), labelled by its file name."""
-    root = _parse_xml(path)
-    reader = _Reader(path, root, False)
-    parts: list[Part] = []
-    label = os.path.splitext(os.path.basename(path))[0]
-    for child in root:
-        reader.collect(child, np.eye(3), {}, f"file {os.path.basename(path)!r}", parts)
-    if not parts:
-        raise InputError(f"{path}: no drawable paths")
-    return Drawing(label, tuple(parts), path), _page(root)
 
 
 def frame_files(spec: str) -> list[str] | None:
