@@ -435,6 +435,19 @@ def _scan(path: str):
     return attrs, (layers or groups), bool(layers)
 
 
+def read_drawing(path: str) -> tuple[Drawing, Page]:
+    """Read a whole SVG file as one drawing (one frame), labelled by its file name."""
+    root = _parse_xml(path)
+    reader = _Reader(path, root, False)
+    parts: list[Part] = []
+    label = os.path.splitext(os.path.basename(path))[0]
+    for child in root:
+        reader.collect(child, np.eye(3), {}, f"file {os.path.basename(path)!r}", parts)
+    if not parts:
+        raise InputError(f"{path}: no drawable paths")
+    return Drawing(label, tuple(parts), path), _page(root)
+
+
 def frame_files(spec: str) -> list[str] | None:
     """The frame files of a folder or glob, in name order; ``None`` for a single SVG file."""
     if os.path.isdir(spec):
