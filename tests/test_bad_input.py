@@ -221,3 +221,11 @@ def test_bad_frame_stops_or_is_skipped(hop):
     assert "(1 skipped)" in res.output
     assert not (hop / "out" / "frames" / "frame-0005.svg").exists()
     assert (hop / "out" / "frames" / "frame-0006.svg").exists()
+
+
+def test_unwritable_output_is_a_clear_error(hop, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    code, out = run("capture", str(hop / "job.yaml"), "-o", str(blocker / "m.json"))
+    assert_one_line_error(code, out, "m.json", "cannot write")
+    assert blocker.read_text() == "x"
