@@ -288,6 +288,7 @@ def stages(markdown: bool = typer.Option(False, "--markdown", help="Print the jo
             continue
         doc = (cls.__doc__ or "").strip().splitlines()
         typer.echo(f"{name}  [{reg.origin(name)}]  {doc[0] if doc else ''}")
+        typer.echo(f"    reads {', '.join(cls.requires)}; provides {', '.join(cls.provides)}")
         for opt, tp, default, help_ in describe(cls.Config):
             typer.echo(f"    {opt}: {tp} = {default!r}  {help_}")
 
