@@ -77,8 +77,11 @@ def test_part_count_mismatch_names_both_layers(hop):
     i = text.index('<path id="squash-eye"')
     j = text.index("/>", i) + 2
     (hop / "target_keys.svg").write_text(text[:i] + text[j:])
-    code, out = run("run", _job(hop))
+    job = _job(hop)
+    before = snapshot(hop)
+    code, out = run("run", job)
     assert_one_line_error(code, out, "layer 'squash' has 1 parts", "layer 'rest' has 2")
+    assert snapshot(hop) == before
 
 
 @pytest.mark.parametrize("d, needle", [
@@ -94,15 +97,21 @@ def test_degenerate_or_nan_outlines_name_the_layer(hop, d, needle):
                                "<g inkscape:groupmode='layer' inkscape:label='squash'>"
                                f"<path id='body' d='{d}'/></g>"
                                "<g inkscape:groupmode='layer' inkscape:label='stretch'><path d='M0,0 L5,0 L5,5 Z'/></g></svg>")
-    code, out = run("run", _job(hop, keys="k.svg"))
+    job = _job(hop, keys="k.svg")
+    before = snapshot(hop)
+    code, out = run("run", job)
     assert_one_line_error(code, out, "k.svg", "layer 'squash'", needle)
+    assert snapshot(hop) == before
 
 
 def test_nan_in_transform_names_the_layer(hop):
     text = (hop / "source_keys.svg").read_text().replace('id="layer2"', 'id="layer2" transform="scale(nan)"')
     (hop / "source_keys.svg").write_text(text)
-    code, out = run("run", _job(hop))
+    job = _job(hop)
+    before = snapshot(hop)
+    code, out = run("run", job)
     assert_one_line_error(code, out, "source_keys.svg", "layer 'squash'", "transform")
+    assert snapshot(hop) == before
 
 
 def test_billion_laughs_is_refused_quickly(hop):
@@ -121,7 +130,10 @@ def test_external_entity_is_never_read(hop, tmp_path):
     (hop / "xxe.svg").write_text(f'<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY x SYSTEM "file://{secret}">]>'
                                  "<svg xmlns='http://www.w3.org/2000/svg'><g><path d='&x;'/></g></svg>")
     atime = os.stat(secret).st_atime_ns
-    code, out = run("run", _job(hop, keys="xxe.svg"))
+    job = _job(hop, keys="xxe.svg")
+    before = snapshot(hop)
+    code, out = run("run", job)
+    assert snapshot(hop) == before
     assert_one_line_error(code, out, "xxe.svg", "refused unsafe XML")
     assert os.stat(secret).st_atime_ns == atime
 
@@ -140,8 +152,10 @@ def test_external_entity_is_never_read(hop, tmp_path):
 ])
 def test_yaml_problems(hop, yaml_text, needles):
     (hop / "j.yaml").write_text(yaml_text)
+    before = snapshot(hop)
     code, out = run("run", str(hop / "j.yaml"))
     assert code == 1 and out.startswith("error: ") and "Traceback" not in out
+    assert snapshot(hop) == before
     for n in needles:
         assert n in out, (n, out)
 

@@ -87,3 +87,11 @@ def test_layered_file_shows_first_layer_and_keeps_labels_in_inkscape(inkscape, p
     layers = [g for g in ET.parse(saved).getroot().findall("svg:g", ns)
               if g.get(f"{{{ns['ink']}}}groupmode") == "layer"]
     assert [g.get(f"{{{ns['ink']}}}label") for g in layers] == [f"frame {i:02d}" for i in range(1, 25)]
+
+
+def test_layered_file_shows_its_first_layer_in_chromium(browser, pixels, outputs):
+    layered = shot(browser, pixels, (outputs / "layered.svg").as_uri())
+    first = shot(browser, pixels, (outputs / "frames" / "frame-0001.svg").as_uri())
+    later = shot(browser, pixels, (outputs / "frames" / "frame-0015.svg").as_uri())
+    assert np.mean(np.abs(layered - first)) < 0.05
+    assert np.mean(np.abs(layered - later)) > 1.0
