@@ -90,3 +90,16 @@ def test_more_target_parts_than_source_all_move():
         # each part's error, as a percentage of the whole character's diagonal
         err = [100 * chamfer(r[p], t[p]) / bbox_diagonal(np.concatenate(t)) for r, t in zip(job.result, sc.truths)]
         assert max(err) < 0.3, (p, err)
+
+
+def test_bbox_start_and_quadprog_constraints_in_the_joint_form():
+    sc = blob_scenario(keys=3, frames=8, seed=2)
+    frames = [f.outline for f in sc.frames]
+    job = capture_retarget(sc.source_keys, frames, sc.target_keys,
+                           stages=("sample", "register", "bbox", "multiscale", "retarget"))
+    assert scenario_error(job.result, sc.truths).mean() < 0.2
+    job = capture_retarget(sc.source_keys, frames, sc.target_keys,
+                           options={"multiscale": {"J": 2, "nonneg": True, "solver": "quadprog"}})
+    w = job.fit.weights
+    assert np.all(w >= 0) and np.all((w > 1e-12).sum(-1) <= 2) and np.allclose(w.sum(-1), 1)
+    assert scenario_error(job.result, sc.truths).mean() < 1.0
