@@ -173,6 +173,8 @@ def test_layered_output_has_a_layer_per_frame(hop):
     layers = [g for g in root if g.get(f"{ink}groupmode") == "layer"]
     assert [g.get(f"{ink}label") for g in layers] == [f"frame {i:02d}" for i in range(1, 25)]
     assert layers[0].get("style") is None and all(g.get("style") == "display:none" for g in layers[1:])
+    paths = layers[2].findall("{http://www.w3.org/2000/svg}path")
+    assert [p.get(f"{ink}label") for p in paths] == ["body", "eye"] and paths[0].get("id") == "body-0003"
     # read back as frames, it is the sequence itself
     doc = read_layers(str(hop / "out" / "layered.svg"))
     assert len(doc.layers) == 24 and len(doc.layers[3].parts) == 2

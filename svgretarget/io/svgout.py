@@ -130,9 +130,11 @@ def _finish(dwg, meta: str | None) -> str:
     return text.replace("<defs />", meta or "", 1) + "\n"
 
 
-def _paths(dwg, parent, parts: list[OutPart], precision: int, suffix: str = "") -> None:
+def _paths(dwg, parent, parts: list[OutPart], precision: int, suffix: str = "", label: bool = False) -> None:
     for p in parts:
         el = dwg.path(d=p.d or path_data(p.contours, precision, p.closed), id=p.label + suffix)
+        if label:  # ids must be unique per file; Inkscape's Objects panel shows the part's name
+            el.attribs["inkscape:label"] = p.label
         parent.add(_styled(el, p.style))
 
 
@@ -158,7 +160,7 @@ def layered_svg(page: Page, frames: list[list[OutPart]], labels: list[str], prec
         g.attribs["inkscape:label"] = label
         if i:
             g.attribs["style"] = "display:none"
-        _paths(dwg, g, parts, precision, f"-{i + 1:04d}")
+        _paths(dwg, g, parts, precision, f"-{i + 1:04d}", label=True)
         dwg.add(g)
     return _finish(dwg, meta)
 
