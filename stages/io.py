@@ -105,10 +105,16 @@ def capture_digest_of(spec) -> str:
                           settings(before) + [f"parts={spec.source.parts!r}"])
 
 
+def frame_ids(job: Job) -> tuple[tuple, tuple]:
+    """Source numbers and labels of the captured frames (numbered 1.. when a job set none)."""
+    numbers = tuple(job.frame_numbers) or tuple(range(1, job.fit.weights.shape[0] + 1))
+    labels = tuple(job.frame_labels) or tuple(f"frame {n}" for n in numbers)
+    return numbers, labels
+
+
 def motion_of(job: Job) -> motion.Motion:
     """The captured motion of a job, ready to save."""
-    numbers = job.frame_numbers or tuple(range(1, job.fit.weights.shape[0] + 1))
-    labels = job.frame_labels or tuple(f"frame {n}" for n in numbers)
+    numbers, labels = frame_ids(job)
     keys = tuple(d.label for d in job.source_keys.layers) if job.source_keys else job.key_labels
     return motion.Motion(job.fit, keys, labels, numbers, job.page,
                          job.capture_digest or capture_digest_of(job.spec), job.target_desc.shape[-1]
@@ -143,7 +149,7 @@ class Write:
         out = job.spec.output
         prec = self.config.precision
         count = job.result.shape[0]
-        numbers = job.frame_numbers or tuple(range(1, count + 1))
+        numbers, labels = frame_ids(job)
         frames = [with_path_data(parts, prec) for parts in output_frames(job, self.config)]
         planned: list[str] = []
         if out.frames:
@@ -164,12 +170,11 @@ class Write:
         for i, parts in enumerate(frames if out.frames else []):
             self._put(planned[i], frame_svg(job.page, parts, prec, meta), by_folder, written)
             job.tick("write", i + 1, count)
-        labels = list(job.frame_labels) or [f"frame {n}" for n in numbers]
         if out.animation:
             text = animation_svg(job.page, frames, out.fps, prec, self.config.interpolate, meta)
             self._put(out.animation, text, by_folder, written)
         if out.layered:
-            self._put(out.layered, layered_svg(job.page, frames, labels, prec, meta), by_folder, written)
+            self._put(out.layered, layered_svg(job.page, frames, list(labels), prec, meta), by_folder, written)
         if out.motion:
             self._put(out.motion, motion.to_json(motion_of(job)), by_folder, written)
         frames_dir = os.path.abspath(out.frames) if out.frames else None

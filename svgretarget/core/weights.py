@@ -294,7 +294,6 @@ def fit_weights(
                                                 band_edges=None))
         similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.part_shift[:, :1].repeat(k, 1) / ratio,
                                    np.zeros((f, k)))
-        opts = dataclasses.replace(opts, starts=1)
         start_part_shift = rigid.part_shift / ratio
     else:
         start_part_shift = None
@@ -339,7 +338,7 @@ def fit_weights(
     b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
     model = s[:, None, None] * shift(b, m)
     d = vrr - model
-    den = np.sum(np.abs(vrr[..., 1:]) ** 2, axis=(-1, -2)) + np.sum(np.abs(vrr[..., 0]) ** 2, axis=-1)
+    den = np.sum(np.abs(vrr) ** 2, axis=(-1, -2))  # slot 0 holds the relative means: shape too
     err = (np.sum(np.abs(d) ** 2, axis=(-1, -2)) / np.where(den > 0, den, 1.0)).reshape(f, starts)
     pick = np.argmin(err, axis=1) + starts * rows
     w, s, m = w[pick], s[pick], m[pick]

@@ -368,6 +368,7 @@ class FrameSource(Sequence):
                     root = el
                     base = _base(root)
                     reader = _Reader(self.spec, root, self.include_hidden, ids={})
+                    reader.missing = _NeedsWholeDocument
                 continue
             depth -= 1
             if depth != 1:
@@ -381,7 +382,6 @@ class FrameSource(Sequence):
             index += 1
             reader.ids = dict(defs_ids)
             reader.ids.update({e.get("id"): e for e in el.iter() if e.get("id")})
-            reader.missing = _NeedsWholeDocument
             d = _layer(reader, el, index, base, self.tolerant)
             self._given += 1
             yield d
