@@ -136,18 +136,47 @@ def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: i
     scores = np.fft.ifft(p, axis=-1) * n  # c(m) for integer m = 0..N-1
     key = np.abs(scores) if mode == "abs" else scores.real
     if count == 1:
-        m0 = np.argmax(key, axis=-1)[..., None].astype(float)
+        at = np.argmax(key, axis=-1)[..., None]
     else:
         peak = (key >= np.roll(key, 1, -1)) & (key >= np.roll(key, -1, -1))
         score = np.where(peak, key, -np.inf)
         top = np.argpartition(-score, count - 1, axis=-1)[..., :count]
         ranked = np.take_along_axis(top, np.argsort(-np.take_along_axis(score, top, -1), axis=-1), -1)
         valid = np.take_along_axis(peak, ranked, -1)
-        ranked = np.where(valid, ranked, ranked[..., :1])
-        m0 = ranked.astype(float)
+        at = np.where(valid, ranked, ranked[..., :1])
+    m0 = at.astype(float)
     m0 = np.where(m0 >= n / 2, m0 - n, m0)
-    m = refine_shift(p[..., None, :], m0, mode, iterations)
+    if iterations < 1:
+        return m0, trig_series(p[..., None, :], m0)
+    # the first Newton step from an integer shift needs c, c', c'' there: three inverse FFTs
+    # score them at every integer shift at once, with no phasors
+    theta = 2 * np.pi * frequencies(n) / n
+    derivs = [np.take_along_axis(np.fft.ifft(p * (1j * theta) ** d, axis=-1) * n, at, -1) for d in (1, 2)]
+    c0 = np.take_along_axis(scores, at, -1)
+    step = _newton_step(c0, derivs[0], derivs[1], mode)
+    m = m0 + step
+    if iterations == 1:
+        # c at the refined shift from its Taylor series to the third order: |step| <= 1/2,
+        # and the series' derivatives fall off with the outline's spectrum
+        c3 = np.take_along_axis(np.fft.ifft(p * (1j * theta) ** 3, axis=-1) * n, at, -1)
+        c = c0 + step * (derivs[0] + step * (derivs[1] / 2 + step * c3 / 6))
+        return m, c
+    m = refine_shift(p[..., None, :], m, mode, iterations - 1, around=m0)
     return m, trig_series(p[..., None, :], m)
+
+
+def _newton_step(c, c1, c2, mode):
+    """Newton step on ``|c(m)|^2`` (``"abs"``) or ``Re c(m)`` from its derivatives, at most half a
+    sample, zero where the function is not concave there."""
+    if mode == "abs":
+        g1 = 2 * np.real(np.conj(c) * c1)
+        g2 = 2 * (np.abs(c1) ** 2 + np.real(np.conj(c) * c2))
+    else:
+        g1 = c1.real
+        g2 = c2.real
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.where(g2 < 0, -g1 / g2, 0.0)
+    return np.clip(np.nan_to_num(step), -0.5, 0.5)
 
 
 def _phasors(m: np.ndarray, n: int) -> np.ndarray:
@@ -164,8 +193,10 @@ def _phasors(m: np.ndarray, n: int) -> np.ndarray:
     return out
 
 
-def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: int = 3) -> np.ndarray:
-    """Newton's method on ``Re c(m)`` or ``|c(m)|^2`` from ``m0``, staying within one sample.
+def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: int = 3,
+                 around: np.ndarray | None = None) -> np.ndarray:
+    """Newton's method on ``Re c(m)`` or ``|c(m)|^2`` from ``m0``, staying within one sample of
+    ``around`` (default ``m0``).
 
     Parameters
     ----------
@@ -177,19 +208,11 @@ def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: i
     p1 = p * (1j * theta)
     p2 = p * (-(theta**2))
     m = np.asarray(m0, dtype=float).copy()
+    lo_hi = np.asarray(m0 if around is None else around, dtype=float)
     for _ in range(iterations):
         e = _phasors(m, n)
         c = np.einsum("...w,...w->...", p, e)
         c1 = np.einsum("...w,...w->...", p1, e)
         c2 = np.einsum("...w,...w->...", p2, e)
-        if mode == "abs":
-            g1 = 2 * np.real(np.conj(c) * c1)
-            g2 = 2 * (np.abs(c1) ** 2 + np.real(np.conj(c) * c2))
-        else:
-            g1 = c1.real
-            g2 = c2.real
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.where(g2 < 0, -g1 / g2, 0.0)
-        step = np.clip(np.nan_to_num(step), -0.5, 0.5)
-        m = np.clip(m + step, m0 - 1.0, m0 + 1.0)
+        m = np.clip(m + _newton_step(c, c1, c2, mode), lo_hi - 1.0, lo_hi + 1.0)
     return m

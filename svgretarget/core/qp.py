@@ -16,6 +16,9 @@ from itertools import combinations
 
 import numpy as np
 
+#: Added to the diagonal of every Gram matrix, relative to ``trace(G)/K`` (see :func:`solve_weights`).
+RIDGE = 1e-9
+
 #: Supports are enumerated exactly while there are at most this many; past it, a greedy choice.
 MAX_SUPPORTS = 4096
 
@@ -65,6 +68,9 @@ def _solve_on_supports(g, a, subsets, nonneg):
             kkt[..., size, :size] = 1.0
             sol = np.linalg.solve(kkt, rhs[..., None])[..., 0]
         w = sol[..., :size]
+        if len(subsets) == 1 and not nonneg:  # one support, no bounds: its KKT solution is the answer
+            best_w[:, idx[0]] = w[:, 0]
+            return best_w
         f = 0.5 * np.einsum("bsi,bsij,bsj->bs", w, gs, w) - np.einsum("bsi,bsi->bs", as_, w)
         if nonneg:
             f = np.where(np.all(w >= -1e-12, axis=-1), f, np.inf)
@@ -105,7 +111,7 @@ def solve_weights(
     a: np.ndarray,
     max_keys: int | None = None,
     nonneg: bool = False,
-    ridge: float = 1e-9,
+    ridge: float = RIDGE,
     solver: str = "enumerate",
 ) -> np.ndarray:
     """Solve a batch of simplex-constrained least-squares problems.

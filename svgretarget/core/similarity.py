@@ -44,7 +44,7 @@ class SimilarityFit:
 
 
 def _energy(a: np.ndarray) -> np.ndarray:
-    return np.sum(np.abs(a[..., 1:]) ** 2, axis=-1)
+    return np.sum(a.real[..., 1:] ** 2 + a.imag[..., 1:] ** 2, axis=-1)
 
 
 def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1,
@@ -74,23 +74,21 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
     """
     v = np.asarray(frames, dtype=complex)
     s_keys = np.asarray(keys, dtype=complex)
-    if s_keys.ndim == 2:
-        s_keys = np.broadcast_to(s_keys, (v.shape[0],) + s_keys.shape)
     vc = v.copy()
     vc[:, 0] = 0
-    sc = s_keys.copy()
+    sc = s_keys.copy()  # (K, N) or (F, K, N): never broadcast to every frame before it must be
     sc[..., 0] = 0
     # c(m) = sum conj(V) S e^{i theta m} = conj(<shift(S, m), V>)
     m, c = shift_candidates(np.conj(vc)[:, None, :] * sc, candidates, mode="abs", iterations=refine)
-    f, k = m.shape[:2]
+    f = m.shape[0]
     m, c = m.reshape(f, -1), c.reshape(f, -1)
-    s_keys = np.repeat(s_keys, candidates, axis=1)
-    key_energy = _energy(s_keys)
+    key_energy = np.broadcast_to(np.repeat(_energy(s_keys), candidates, axis=-1), m.shape)
+    key_mean = np.repeat(s_keys[..., 0], candidates, axis=-1)
     frame_energy = _energy(v)[:, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.conj(c) / key_energy
         residual = 1.0 - np.abs(c) ** 2 / (key_energy * frame_energy)
-    translation = v[:, None, 0] - scale * s_keys[..., 0]
+    translation = v[:, None, 0] - scale * key_mean
     return SimilarityFit(scale, translation, m, np.clip(residual, 0.0, None), candidates)
 
 

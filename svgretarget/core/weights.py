@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .fourier import best_shift, frequencies, shift, truncate
-from .qp import solve_weights
+from .qp import RIDGE, solve_weights
 from .similarity import SimilarityFit, fourier_similarity
 
 
@@ -103,15 +103,10 @@ def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
     """
     f = y.shape[0]
     k = x.shape[-2]
-    a = np.empty((f, nb, k))
     if x.ndim == 2:
-        g = np.empty((nb, k, k))
-        for b in range(nb):
-            sel = bidx == b
-            xb = x[:, sel]
-            g[b] = (np.conj(xb) @ xb.T).real
-            a[:, b] = (y[:, sel] @ np.conj(xb).T).real
-        return np.broadcast_to(g, (f, nb, k, k)), a
+        g, design = _shared_design(x, bidx, nb)
+        return np.broadcast_to(g, (f, nb, k, k)), (y @ design).real.reshape(f, nb, k)
+    a = np.empty((f, nb, k))
     g = np.empty((f, nb, k, k))
     for b in range(nb):
         sel = bidx == b
@@ -121,11 +116,27 @@ def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
     return g, a
 
 
+def _shared_design(x: np.ndarray, bidx: np.ndarray, nb: int):
+    """For keys ``x`` (K, M) shared by all frames: the per-band Gram matrices (nb, K, K) and the
+    matrix (M, nb * K) that gives every band's linear terms of frames ``y`` as ``Re(y @ it)``."""
+    k = x.shape[0]
+    g = np.empty((nb, k, k))
+    design = np.zeros((x.shape[1], nb, k), dtype=complex)
+    for b in range(nb):
+        sel = bidx == b
+        xb = x[:, sel]
+        g[b] = (np.conj(xb) @ xb.T).real
+        design[sel, b] = np.conj(xb).T
+    return g, design.reshape(x.shape[1], nb * k)
+
+
 def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndarray:
     """Weights (F, B, K) from per-band systems; single collapses the bands into one."""
     f, nb, k, _ = g.shape
     shared = g.strides[0] == 0  # one Gram matrix for every frame (the joint form): keep it so
     kw = dict(max_keys=opts.max_keys, nonneg=opts.nonneg, solver=opts.solver)
+    if shared and not opts.nonneg and (opts.max_keys is None or opts.max_keys >= k):
+        return solve_bands_affine(a, band_maps(g[0], opts, method, growth))
     gsum = np.broadcast_to(g[0].sum(0), (f, k, k)) if shared else g.sum(1)
     single = solve_weights(gsum, a.sum(1), **kw)
     if method == "single":
@@ -143,6 +154,47 @@ def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndar
             gb = g[:, b] + lam[:, None, None] * np.eye(k)
         ab = a[:, b] + lam[:, None] * prior
         prior = solve_weights(gb, ab, **kw)
+        out[:, b] = prior
+    return out
+
+
+def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> list:
+    """For one Gram matrix per band shared by all frames and only the constraint ``sum(w) = 1``,
+    each band's solution is affine in its linear terms: ``w = a_b @ P + q`` from the inverse of the
+    band's KKT matrix. Returns ``[(P, q, lam)]``: first the all-band (``single``) map, then one per
+    band with its pull ``lam`` toward the band before.
+
+    g (nb, K, K).
+    """
+    nb, k, _ = g.shape
+
+    def affine(gb, lam):
+        s0 = np.trace(gb) / k  # the ridge of solve_weights, so both paths agree
+        kkt = np.zeros((k + 1, k + 1))
+        kkt[:k, :k] = gb + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
+        kkt[:k, k] = kkt[k, :k] = 1.0
+        inv = np.linalg.inv(kkt)
+        return inv[:k, :k].T, inv[:k, k], lam
+
+    maps = [affine(g.sum(0), 0.0)]
+    if method == "single":
+        return maps
+    for b in range(nb):
+        lam = opts.regularize * (1.0 if growth is None else growth[b]) * np.trace(g[b]) / k
+        maps.append(affine(g[b] + lam * np.eye(k), lam))
+    return maps
+
+
+def solve_bands_affine(a: np.ndarray, maps: list) -> np.ndarray:
+    """Weights (F, B, K) from linear terms ``a`` (F, nb, K) and :func:`band_maps`: the same
+    answer as :func:`_solve_bands` for shared, equality-only systems, one product per band."""
+    p, q, _ = maps[0]
+    prior = a.sum(1) @ p + q
+    if len(maps) == 1:
+        return prior[:, None, :]
+    out = np.empty(a.shape)
+    for b, (p, q, lam) in enumerate(maps[1:]):
+        prior = (a[:, b] + lam * prior) @ p + q
         out[:, b] = prior
     return out
 
@@ -323,15 +375,20 @@ def fit_weights(
     elif parts > 1:
         b0 = np.repeat(kr[None, 0], vrr.shape[0], axis=0)
         s, m = _rigid_parts(vrr, b0, s, m)
+    g0, design = _shared_design(kflat, flat_idx, nb)  # the keys do not change: once per fit
+    g = np.broadcast_to(g0, (vrr.shape[0],) + g0.shape)
+    maps = band_maps(g0, opts, method, growth) if not opts.nonneg and (
+        opts.max_keys is None or opts.max_keys >= k) else None
+    mix = np.conj(design).T  # blend(kflat, w, flat_idx) as one product (kflat is 0 where idx is -1)
     for it in range(opts.iterations + 1):
         u = shift(vrr, -m) / s[:, None, None]
-        g, a = _systems(kflat, u.reshape(-1, parts * n), flat_idx, nb)
-        w = _solve_bands(g, a, opts, method, growth)
+        a = (u.reshape(-1, parts * n) @ design).real.reshape(-1, nb, k)
+        w = solve_bands_affine(a, maps) if maps else _solve_bands(g, a, opts, method, growth)
         if it == opts.iterations:
             break
-        b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
+        b = (w.reshape(-1, nb * k) @ mix).reshape(-1, parts, n)
         if parts == 1:
-            refit = fourier_similarity(vrr[:, 0], b, refine=2)
+            refit = fourier_similarity(vrr[:, 0], b, refine=1)
             s, m = refit.scale[:, 0], refit.shift
         else:
             s, m = _rigid_parts(vrr, b, s, m)
@@ -416,7 +473,7 @@ def model_contours(keys: np.ndarray, fit: Fit) -> np.ndarray:
 
 
 def reparametrise_series(frames: np.ndarray, model: np.ndarray, cutoff: int | None = None,
-                         oversample: int = 8) -> np.ndarray:
+                         oversample: int = 4) -> np.ndarray:
     """Resample frames, given as descriptors, with the arc-length spacing of their fitted model.
 
     Like :func:`reparametrise`, but arc length is measured on the frame's series low-passed to
@@ -442,16 +499,19 @@ def reparametrise_series(frames: np.ndarray, model: np.ndarray, cutoff: int | No
     cutoff = n // 8 if cutoff is None else cutoff
     low = np.where(np.abs(frequencies(n)) <= cutoff, frames, 0)
     m = n * oversample
-    dense_low = contour(low, m)  # (F, M)
-    dense = contour(frames, m)
-    frac_low = arc_fraction(dense_low)  # smooth arc fraction at u = j / M
+    both = contour(np.concatenate([low, frames]), m)  # (2F, M): one inverse FFT for the two
+    frac_low = arc_fraction(both[:f])  # smooth arc fraction at u = j / M
+    dense = both[f:]
     target = arc_fraction(model)  # where the model's samples fall, (F, N)
-    u = np.arange(m + 1) / m
-    out = np.empty((f, n), dtype=complex)
-    for i in range(f):
-        fl = np.append(frac_low[i], 1.0)
-        ui = np.interp(target[i], fl, u)  # parameters whose smooth arc fraction is the model's
-        closed = np.append(dense[i], dense[i, :1])
-        pos = ui * m
-        out[i] = np.interp(pos, np.arange(m + 1), closed.real) + 1j * np.interp(pos, np.arange(m + 1), closed.imag)
-    return out
+    # one np.interp for all frames: row i is moved to [2i, 2i + 1], so the rows cannot mix
+    offset = 2.0 * np.arange(f)[:, None]
+    frac = np.concatenate([frac_low, np.ones((f, 1))], axis=1) + offset
+    grid = np.broadcast_to(np.arange(m + 1) / m, (f, m + 1))
+    ui = np.interp((target + offset).ravel(), frac.ravel(), grid.ravel()).reshape(f, n)
+    # linear interpolation between the dense samples, which are equally spaced in u
+    pos = ui * m
+    j = np.minimum(pos.astype(int), m - 1)
+    t = pos - j
+    closed = np.concatenate([dense, dense[:, :1]], axis=1)
+    lo = np.take_along_axis(closed, j, 1)
+    return lo + t * (np.take_along_axis(closed, j + 1, 1) - lo)

@@ -3,7 +3,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from svgretarget.core.fourier import best_shift, contour, descriptors, frequencies, shift
+from svgretarget.core.fourier import (best_shift, contour, descriptors, frequencies, shift, shift_candidates,
+                                      trig_series)
 from svgretarget.testing import blob
 
 Z = blob([(2, 0.2, 0.3), (3, 0.1, 1.0)], samples=128)
@@ -48,3 +49,20 @@ def test_frequencies_signed():
     assert list(frequencies(4)) == [0, 1, -2, -1]
     with pytest.raises(ValueError):
         contour(descriptors(Z), 64)
+
+
+@settings(max_examples=40, deadline=None)
+@given(m=st.floats(-60, 60), turn=st.floats(-3, 3))
+def test_one_step_candidates_recover_shift_and_scale(m, turn):
+    # one Newton step from the best integer shift (derivatives scored by inverse FFTs) and the
+    # cross-correlation at the refined shift from its Taylor series: both near the exact values
+    a = descriptors(Z)
+    a[0] = 0
+    s = 1.3 * np.exp(1j * turn)
+    p = np.conj(s * shift(a, m)) * a  # c(m') = conj(<shift(a, m'), s shift(a, m)>)
+    found, c = shift_candidates(p, 2, mode="abs", iterations=1)
+    exact, c_exact = shift_candidates(p, 2, mode="abs", iterations=4)
+    assert abs(found[0] - m) < 0.005
+    assert abs(exact[0] - m) < 1e-6
+    assert abs(c[0] - trig_series(p, found[0])) < 1e-6 * abs(c_exact[0])
+    assert abs(abs(c[0]) - abs(c_exact[0])) < 1e-4 * abs(c_exact[0])

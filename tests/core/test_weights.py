@@ -103,3 +103,22 @@ def test_bbox_start_and_quadprog_constraints_in_the_joint_form():
     w = job.fit.weights
     assert np.all(w >= 0) and np.all((w > 1e-12).sum(-1) <= 2) and np.allclose(w.sum(-1), 1)
     assert scenario_error(job.result, sc.truths).mean() < 1.0
+
+
+@pytest.mark.parametrize("method", ["single", "multiscale"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_shared_band_maps_equal_the_general_solver(method, seed):
+    # the joint form's fast path (one affine map per band) against support enumeration per frame
+    from svgretarget.core.weights import _solve_bands
+
+    rng = np.random.default_rng(seed)
+    k, nb, f = 5, 4, 7
+    x = rng.normal(size=(nb, k, 9))
+    g = np.einsum("bkm,bjm->bkj", x, x)
+    a = rng.normal(size=(f, nb, k))
+    opts = WeightOptions(regularize=0.3)
+    growth = np.array([1.0, 2.0, 4.0, 8.0])
+    fast = _solve_bands(np.broadcast_to(g, (f,) + g.shape), a, opts, method, growth)
+    general = _solve_bands(np.array(np.broadcast_to(g, (f,) + g.shape)), a, opts, method, growth)
+    assert np.allclose(fast, general, atol=1e-9)
+    assert np.allclose(fast.sum(-1), 1.0)
