@@ -13,7 +13,7 @@ from svgretarget.config import option
 from svgretarget.core.fourier import contour, descriptors
 from svgretarget.core.similarity import bbox_similarity, fourier_similarity
 from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise_series
-from svgretarget.pipeline import Job
+from svgretarget.pipeline import Job, join_rows, single_threaded, take_rows
 
 
 #: Frames are fitted in chunks of this many: temporaries stay small and in cache, and the
@@ -44,40 +44,11 @@ def map_chunks(job: Job, fn, tasks: list, label: str) -> list:
     from concurrent.futures import ProcessPoolExecutor
 
     ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_one_thread) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=single_threaded) as pool:
         for i, r in enumerate(pool.map(fn, *zip(*tasks))):
             out.append(r)
             job.tick(label, min((i + 1) * CHUNK, total), total)
     return out
-
-
-def _one_thread() -> None:
-    # each worker is one of N processes: a multi-threaded BLAS in each would fight over the cores
-    from threadpoolctl import threadpool_limits
-
-    threadpool_limits(1)
-
-
-def take(value, rows: slice):
-    """Rows of a dataclass of per-frame arrays (SimilarityFit, Fit)."""
-    out = {}
-    for f in dataclasses.fields(value):
-        v = getattr(value, f.name)
-        out[f.name] = v[rows] if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] > 0 else v
-    return type(value)(**out)
-
-
-def concat(values):
-    """Per-frame arrays of several chunks' results joined along frames."""
-    first = values[0]
-    out = {}
-    for f in dataclasses.fields(first):
-        v = getattr(first, f.name)
-        if isinstance(v, np.ndarray) and v.ndim >= 1:
-            out[f.name] = np.concatenate([getattr(x, f.name) for x in values])
-        else:
-            out[f.name] = v
-    return type(first)(**out)
 
 
 @dataclass(frozen=True)
@@ -94,6 +65,7 @@ class Fourier:
     """Least-squares similarity of each key onto each frame over all start points (no matching)."""
 
     name = "fourier"
+    streams = True  # a map over frames: the runner may give it a batch at a time
     Config = FourierConfig
     requires = ("source_desc", "frame_desc")
     provides = ("similarity",)
@@ -104,7 +76,7 @@ class Fourier:
     def __call__(self, job: Job) -> Job:
         keys = job.source_desc[:, 0]
         tasks = [(chunk[:, 0], keys, self.config.candidates) for chunk in chunks(job.frame_desc)]
-        return dataclasses.replace(job, similarity=concat(map_chunks(job, _similarity_chunk, tasks, self.name)))
+        return dataclasses.replace(job, similarity=join_rows(map_chunks(job, _similarity_chunk, tasks, self.name)))
 
 
 @dataclass(frozen=True)
@@ -116,6 +88,7 @@ class BBox:
     """The paper's bounding-box similarity (eq. 7-9), in the principal-axis frame."""
 
     name = "bbox"
+    streams = True  # a map over frames: the runner may give it a batch at a time
     Config = BBoxConfig
     requires = ("source_desc", "frame_desc")
     provides = ("similarity",)
@@ -156,6 +129,7 @@ class NearestConfig:
 
 class _Weights:
     method = "multiscale"
+    streams = True  # frames are fitted one chunk at a time, each on its own
     requires = ("source_desc", "frame_desc", "similarity")
     provides = ("fit", "frame_desc")
 
@@ -169,10 +143,10 @@ class _Weights:
                              starts=c.starts, growth=c.growth)
 
     def __call__(self, job: Job) -> Job:
-        tasks = [(job.source_desc, chunk, take(job.similarity, slice(i * CHUNK, i * CHUNK + chunk.shape[0])))
+        tasks = [(job.source_desc, chunk, take_rows(job.similarity, slice(i * CHUNK, i * CHUNK + chunk.shape[0])))
                  for i, chunk in enumerate(chunks(job.frame_desc))]
         results = map_chunks(job, self.fit_chunk, tasks, self.name)
-        return dataclasses.replace(job, fit=concat([r[0] for r in results]),
+        return dataclasses.replace(job, fit=join_rows([r[0] for r in results]),
                                    frame_desc=np.concatenate([r[1] for r in results]))
 
     def fit_chunk(self, keys, frames, similarity):
@@ -224,6 +198,7 @@ class Retarget:
     """Apply the captured similarity and band weights to the target keys (section 3.3)."""
 
     name = "retarget"
+    streams = True  # a map over frames: the runner may give it a batch at a time
     Config = RetargetConfig
     requires = ("fit", "target_desc")
     provides = ("result", "result_desc")
@@ -235,6 +210,6 @@ class Retarget:
         from svgretarget.core.weights import retarget
 
         n = job.fit.weights.shape[0]
-        desc = np.concatenate([retarget(job.target_desc, take(job.fit, slice(i, i + CHUNK)))
+        desc = np.concatenate([retarget(job.target_desc, take_rows(job.fit, slice(i, i + CHUNK)))
                                for i in range(0, n, CHUNK)])
         return dataclasses.replace(job, result=contour(desc, self.config.samples), result_desc=desc)

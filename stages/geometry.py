@@ -11,7 +11,7 @@ from svgretarget.config import option
 from svgretarget.core.contour import degenerate_reason, orient, resample, signed_area
 from svgretarget.core.fourier import descriptors
 from svgretarget.core.register import register_keys
-from svgretarget.errors import InputError
+from svgretarget.errors import InputError, NoUsableFrames
 from svgretarget.io.svgread import match_labels
 from svgretarget.pipeline import Job, PartLayout
 
@@ -79,6 +79,7 @@ class Sample:
     """Resample the source's driving outline and every target contour into N points."""
 
     name = "sample"
+    streams = True  # a map over frames: the runner may give it a batch at a time
     Config = SampleConfig
     requires = ("source_keys", "target_keys", "frames")
     provides = ("source_samples", "frame_samples", "target_samples", "target_layout",
@@ -107,7 +108,7 @@ class Sample:
                     raise InputError(d.error)
                 # resampled at once: a frame's dense outline is not kept once it has been read
                 samples.append([resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])])
-                numbers.append(i + 1)
+                numbers.append(job.frame_offset + i + 1)
                 labels.append(d.label)
             except InputError as exc:
                 if not job.spec.skip_bad_frames:
@@ -115,7 +116,7 @@ class Sample:
                 skipped.append((d.label, str(exc)))
             job.tick("sample", i + 1, len(job.frames))
         if not samples:
-            raise InputError(f"{job.spec.source.frames}: no usable frames")
+            raise NoUsableFrames(f"{job.spec.source.frames}: no usable frames", tuple(skipped))
         frames = np.array(samples)
         return dataclasses.replace(job, source_samples=src, frame_samples=frames,
                                    frame_numbers=tuple(numbers), frame_labels=tuple(labels),
@@ -157,6 +158,7 @@ class Register:
     """Fourier descriptors; each character's keys put in one parametrisation by start-point shifts."""
 
     name = "register"
+    streams = True  # a map over frames: the runner may give it a batch at a time
     Config = RegisterConfig
     requires = ("source_samples", "frame_samples", "target_samples", "target_layout")
     provides = ("source_desc", "frame_desc", "target_desc")

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import collections
+import contextlib
 import dataclasses
 import os
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
+
+import numpy as np
 
 from svgretarget.config import option
 from svgretarget.core.curves import hermite, segments_for
@@ -13,9 +19,9 @@ from svgretarget.errors import InputError
 from svgretarget import __version__
 from svgretarget.io import manifest, motion, svgread
 from svgretarget.io.provenance import capture_digest, output_digest
-from svgretarget.io.svgout import (OutPart, animation_svg, atomic_write, frame_svg, layered_svg, metadata,
-                                   with_path_data)
-from svgretarget.pipeline import Job, output_steps, settings, split_capture
+from svgretarget.io.svgout import (FrameTemplate, OutPart, animation_pieces, atomic_write, layered_frame,
+                                   layered_shell, metadata, with_path_data)
+from svgretarget.pipeline import BATCH, Job, output_steps, settings, split_capture
 
 
 @dataclass(frozen=True)
@@ -69,19 +75,26 @@ class WriteConfig:
                                       "holding each for 1/fps s")
 
 
-def output_parts(job: Job, frame: int, curves: list | None = None) -> list[OutPart]:
+def output_parts(layout, frame: int, polygons=None, curves: list | None = None) -> list[OutPart]:
     """The target parts of one output frame, holes turned back and open paths cut open.
 
-    ``curves`` holds, per target contour, the Bézier control points of every frame
-    (F, S, 4); ``None`` writes the sampled polygons.
+    Parameters
+    ----------
+    layout : tuple of PartLayout
+    frame : int
+        Row of the frame in ``polygons`` or ``curves``.
+    polygons : complex ndarray, shape (F, C, M), optional
+        Sampled target contours (written as polygons).
+    curves : list over the C contours of complex ndarrays (F, S, 4), optional
+        Bézier control points; used when given.
     """
     parts = []
     c = 0
-    for part in job.target_layout:
+    for part in layout:
         contours = []
         for is_closed, flip in zip(part.closed, part.reversed):
             if curves is None:
-                z = job.result[frame, c]
+                z = polygons[frame, c]
                 if not is_closed:  # open paths were traced out and back: the first half is the path
                     z = z[: z.shape[0] // 2 + 1]
                 elif flip:  # holes run the way they were drawn, so nonzero filling leaves them open
@@ -121,21 +134,49 @@ def motion_of(job: Job) -> motion.Motion:
                          if job.target_desc is not None else job.frame_desc.shape[-1])
 
 
+def segment_counts(desc: np.ndarray, tolerance: float, at_least: list[int] | None = None) -> list[int]:
+    """Bézier segments per target contour for a batch of frames (F, C, N): the least count,
+    not below what earlier batches needed, within ``tolerance`` for every frame. One count per
+    contour for the whole sequence: every keyframe of an animated ``d`` has the same commands."""
+    at_least = at_least or [0] * desc.shape[1]
+    return [segments_for(desc[:, c], tolerance, at_least[c]) for c in range(desc.shape[1])]
+
+
 def output_frames(job: Job, config: WriteConfig) -> list[list[OutPart]]:
-    """Every output frame's parts, as the write stage's options say (Béziers or polygons)."""
-    curves = None
-    if config.curves == "bezier":
-        # one segment count per contour for all frames: every keyframe of an animated d has the
-        # same command structure
-        curves = []
-        for c in range(job.result_desc.shape[1]):
-            desc = job.result_desc[:, c]
-            curves.append(hermite(desc, segments_for(desc, config.tolerance)))
-    return [output_parts(job, i, curves) for i in range(job.result.shape[0])]
+    """Every output frame's parts of a whole job, as the write stage's options say (Béziers or
+    polygons), with the segment counts the write stage would choose."""
+    if config.curves != "bezier":
+        return [output_parts(job.target_layout, i, polygons=job.result) for i in range(job.result.shape[0])]
+    counts = None
+    for start in range(0, job.result_desc.shape[0], BATCH):
+        counts = segment_counts(job.result_desc[start:start + BATCH], config.tolerance, counts)
+    curves = [hermite(job.result_desc[:, c], counts[c]) for c in range(len(counts))]
+    return [output_parts(job.target_layout, i, curves=curves) for i in range(job.result_desc.shape[0])]
+
+
+@dataclass
+class _Pending:
+    """What the write stage holds between batches: the retargeted rows, on disk, and the
+    segment counts so far."""
+
+    store: Any  # a temporary binary file of complex rows
+    shape: tuple = ()  # of one frame's row
+    rows: int = 0
+    counts: list | None = None
+
+    def read(self, start: int, stop: int) -> np.ndarray:
+        size = int(np.prod(self.shape))
+        self.store.seek(start * size * 16)
+        return np.fromfile(self.store, dtype=complex, count=(stop - start) * size).reshape((-1,) + self.shape)
 
 
 class Write:
-    """Write the frames, the animation, the layered file and the motion the job asks for."""
+    """Write the frames, the animation, the layered file and the motion the job asks for.
+
+    It takes the frames in batches (``begin``, ``add`` per batch, ``finish``), so a long
+    sequence is never all in memory: the retargeted rows wait in a temporary file until the
+    Bézier segment counts are known, then every output is written as a stream.
+    """
 
     name = "write"
     Config = WriteConfig
@@ -146,41 +187,129 @@ class Write:
         self.config = config
 
     def __call__(self, job: Job) -> Job:
+        from svgretarget.pipeline import KEPT_FOR_SINK, ROW_FIELDS, take_rows
+
+        state = self.begin(job)
+        for start in range(0, job.result.shape[0], BATCH):
+            self.add(state, dataclasses.replace(job, **{n: take_rows(getattr(job, n), slice(start, start + BATCH))
+                                                        for n in ROW_FIELDS}))
+        return self.finish(state, dataclasses.replace(job, **{n: None for n in ROW_FIELDS
+                                                              if n not in KEPT_FOR_SINK}))
+
+    def begin(self, job: Job) -> _Pending:
+        """Check the output names (before any frame is written) and open the row store."""
         out = job.spec.output
-        prec = self.config.precision
-        count = job.result.shape[0]
-        numbers, labels = frame_ids(job)
-        frames = [with_path_data(parts, prec) for parts in output_frames(job, self.config)]
-        planned: list[str] = []
-        if out.frames:
-            if os.path.exists(out.frames) and not os.path.isdir(out.frames):
-                raise InputError(f"output.frames: {out.frames} exists and is not a folder")
-            planned += [os.path.join(out.frames, f"frame-{num:04d}.svg") for num in numbers]
+        if out.frames and os.path.exists(out.frames) and not os.path.isdir(out.frames):
+            raise InputError(f"output.frames: {out.frames} exists and is not a folder")
         for key in ("animation", "layered", "motion"):
             path = getattr(out, key)
             if path and os.path.isdir(path):
                 raise InputError(f"output.{key}: {path} is a folder, expected a file name")
-            if path:
-                planned.append(path)
+        return _Pending(tempfile.TemporaryFile(prefix="svgretarget-"))
+
+    def add(self, state: _Pending, job: Job) -> None:
+        """Keep a batch's retargeted rows (descriptors for Béziers, else the polygons)."""
+        rows = job.result_desc if self.config.curves == "bezier" else job.result
+        if self.config.curves == "bezier":
+            state.counts = segment_counts(rows, self.config.tolerance, state.counts)
+        state.shape = rows.shape[1:]
+        np.ascontiguousarray(rows, dtype=complex).tofile(state.store)
+        state.rows += rows.shape[0]
+
+    def finish(self, state: _Pending, job: Job) -> Job:
+        """Write every output from the rows kept, then the manifests."""
+        try:
+            return self._write(state, job)
+        finally:
+            state.store.close()
+
+    def _write(self, state: _Pending, job: Job) -> Job:
+        out = job.spec.output
+        prec = self.config.precision
+        count = state.rows
+        numbers, labels = frame_ids(job)
+        planned = [os.path.join(out.frames, f"frame-{num:04d}.svg") for num in numbers] if out.frames else []
+        planned += [getattr(out, k) for k in ("animation", "layered", "motion") if getattr(out, k)]
         # refuse before writing anything, so a refused run changes nothing
         manifest.check(planned, job.spec.force)
         meta = metadata(__version__, self.digest(job))
-        written: list[str] = []
-        by_folder: dict[str, dict[str, str]] = {}
-        for i, parts in enumerate(frames if out.frames else []):
-            self._put(planned[i], frame_svg(job.page, parts, prec, meta), by_folder, written)
-            job.tick("write", i + 1, count)
-        if out.animation:
-            text = animation_svg(job.page, frames, out.fps, prec, self.config.interpolate, meta)
-            self._put(out.animation, text, by_folder, written)
-        if out.layered:
-            self._put(out.layered, layered_svg(job.page, frames, list(labels), prec, meta), by_folder, written)
-        if out.motion:
-            self._put(out.motion, motion.to_json(motion_of(job)), by_folder, written)
-        frames_dir = os.path.abspath(out.frames) if out.frames else None
-        for folder, files in by_folder.items():
-            manifest.record(folder, files, "frame-" if folder == frames_dir else None)
-        return dataclasses.replace(job, written=tuple(written))
+        done = _Written()
+        complete = False
+        try:
+            with tempfile.TemporaryDirectory(prefix="svgretarget-") as tmp, contextlib.ExitStack() as files:
+                first, values, layers = self._frames(state, job, planned, meta, tmp, files, done)
+                if out.animation:
+                    pieces = animation_pieces(job.page, first, count, out.fps, prec, self.config.interpolate, meta)
+                    closing = [p.d for p in first] if self.config.interpolate else None
+                    done.add(out.animation, atomic_write(out.animation, _stream_pieces(pieces, values, closing)))
+                if out.layered:
+                    head, tail = layered_shell(job.page, meta)
+                    done.add(out.layered, atomic_write(out.layered, _stream_pieces([head, 0, tail], [layers])))
+            if out.motion:
+                done.add(out.motion, atomic_write(out.motion, motion.to_json(motion_of(job))))
+            complete = True
+        finally:
+            # what reached the disk is ours, even if the run stopped half way; our frames of an
+            # earlier, longer run go only once this run's frames are all written
+            frames_dir = os.path.abspath(out.frames) if out.frames else None
+            for folder, names in done.by_folder.items():
+                manifest.record(folder, names, "frame-" if complete and folder == frames_dir else None)
+        return dataclasses.replace(job, written=tuple(done.paths))
+
+    def _frames(self, state, job, planned, meta, tmp, files, done):
+        """Write the frame files, batch by batch; the animation's values and the layered file's
+        layers go to temporary files. Returns the first frame's parts and those files.
+
+        A thread writes the files (the renames of atomic writes wait on the file system) while
+        this one formats the next frames; the bytes and the order of the manifest do not depend
+        on it.
+        """
+        out = job.spec.output
+        prec = self.config.precision
+        _, labels = frame_ids(job)
+        first = template = None
+        values: list = []
+        layers = files.enter_context(open(os.path.join(tmp, "layers"), "w+", encoding="utf-8")) if out.layered else None
+        pending: collections.deque = collections.deque()
+        with ThreadPoolExecutor(1, thread_name_prefix="svgretarget-write") as pool:
+            try:
+                for start in range(0, state.rows, BATCH):
+                    rows = state.read(start, min(start + BATCH, state.rows))
+                    if self.config.curves == "bezier":
+                        curves = [hermite(rows[:, c], state.counts[c]) for c in range(rows.shape[1])]
+                        frames = [output_parts(job.target_layout, r, curves=curves) for r in range(rows.shape[0])]
+                    else:
+                        frames = [output_parts(job.target_layout, r, polygons=rows) for r in range(rows.shape[0])]
+                    for r, parts in enumerate(frames):
+                        i = start + r
+                        parts = with_path_data(parts, prec)
+                        if first is None:
+                            first, template = parts, FrameTemplate(job.page, parts, meta)
+                            values = [files.enter_context(open(os.path.join(tmp, f"values-{j}"), "w+",
+                                                               encoding="utf-8"))
+                                      for j in range(len(parts))] if out.animation else []
+                        if out.frames:
+                            text = template.fill([p.d for p in parts])
+                            pending.append((planned[i], pool.submit(atomic_write, planned[i], text)))
+                            # take in what is written (a failure stops the run here), and keep
+                            # the queue short
+                            while pending and (len(pending) > 32 or pending[0][1].done()):
+                                done.add(pending[0][0], pending.popleft()[1].result())
+                        for fh, p in zip(values, parts):
+                            fh.write(p.d if i == 0 else ";" + p.d)
+                        if layers:
+                            layers.write(layered_frame(parts, labels[i], i, prec))
+                        job.tick("write", i + 1, state.rows)
+                while pending:
+                    done.add(pending[0][0], pending.popleft()[1].result())
+            except BaseException:
+                for _, fut in pending:  # what has not started will not
+                    fut.cancel()
+                for path, fut in pending:  # record what reached the disk, then stop
+                    if not fut.cancelled() and fut.exception() is None:
+                        done.add(path, fut.result())
+                raise
+        return first, values, layers
 
     def digest(self, job: Job) -> str:
         """The job digest written into every output's metadata."""
@@ -188,9 +317,33 @@ class Write:
         return output_digest(job.capture_digest or capture_digest_of(job.spec), job.spec.target.keys,
                              settings(output_steps(job.spec)) + extra)
 
-    @staticmethod
-    def _put(path: str, text: str, by_folder: dict, written: list) -> None:
-        atomic_write(path, text)
+
+@dataclass
+class _Written:
+    """The files a write stage has written, in order, and their digests by folder."""
+
+    paths: list = dataclasses.field(default_factory=list)
+    by_folder: dict = dataclasses.field(default_factory=dict)
+
+    def add(self, path: str, sha: str) -> None:
         folder, name = os.path.split(os.path.abspath(path))
-        by_folder.setdefault(folder, {})[name] = manifest.digest(text.encode("utf-8"))
-        written.append(path)
+        self.by_folder.setdefault(folder, {})[name] = sha
+        self.paths.append(path)
+
+
+def _stream_pieces(pieces: list, files: list, closing: list | None = None):
+    """The text of ``pieces`` with slot ``j`` read from ``files[j]`` in blocks (and
+    ``";" + closing[j]`` after it, when given)."""
+    for p in pieces:
+        if not isinstance(p, int):
+            yield p
+            continue
+        fh = files[p]
+        fh.seek(0)
+        while True:
+            block = fh.read(1 << 20)
+            if not block:
+                break
+            yield block
+        if closing is not None:
+            yield ";" + closing[p]

@@ -23,3 +23,11 @@ class InputError(SvgRetargetError):
 
 class StageError(SvgRetargetError):
     """A stage could not be loaded, is not a valid stage, or failed while running."""
+
+
+class NoUsableFrames(InputError):
+    """No frame of the source (or of one batch of it) could be used; ``skipped`` says why."""
+
+    def __init__(self, message: str, skipped: tuple = ()):
+        super().__init__(message)
+        self.skipped = tuple(skipped)

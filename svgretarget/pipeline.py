@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from importlib import metadata
 from typing import Any, Callable, ClassVar, Protocol, runtime_checkable
 
-from .errors import ConfigError, StageError, SvgRetargetError
+from .errors import ConfigError, NoUsableFrames, StageError, SvgRetargetError
 
 GROUP = "svgretarget.stages"
 
@@ -51,6 +51,7 @@ class Job:
     key_labels: tuple = ()  # the source key labels of an applied motion
     motion_file: str = ""  # the motion file applied, for messages
     skipped: tuple = ()  # (frame label, reason) of frames skipped
+    frame_offset: int = 0  # index of frames[0] in the whole sequence (set by the runner for a batch)
     page: Any = None  # Page of the source frames
     source_samples: Any = None  # complex (K, P, N): the closed source outlines in each key
     frame_samples: Any = None  # complex (F, P, N); the register stage replaces them by frame_desc
@@ -225,20 +226,264 @@ def run(spec, registry: StageRegistry | None = None, progress: Callable | None =
     return run_from(Job(spec=spec, progress=progress), registry)
 
 
-def run_from(job: Job, registry: StageRegistry | None = None) -> Job:
-    """Run ``job.spec.pipeline`` on a job whose earlier fields may already be filled."""
+#: Frames per batch when the runner streams: a multiple of the capture stages' chunk (128), so a
+#: frame is fitted in the same company as in one whole pass, and the bytes are the same.
+BATCH = 256
+
+#: Job fields with a row per kept frame (``frames`` holds every frame drawn, skipped ones too).
+ROW_FIELDS = ("frame_samples", "frame_desc", "similarity", "fit", "result", "result_desc", "frame_numbers",
+              "frame_labels")
+
+#: What a writing stage's final call still gets of the frames: the motion, and which frames.
+KEPT_FOR_SINK = ("fit", "frame_numbers", "frame_labels")
+
+
+def streams(cls) -> bool:
+    """A stage that is a map over frames: run on a batch of frames it gives those frames' rows."""
+    return bool(getattr(cls, "streams", False))
+
+
+def is_sink(cls) -> bool:
+    """A writing stage that takes the frames batch by batch: ``begin(job)``, ``add(state, batch)``
+    for each batch, ``finish(state, job) -> Job``."""
+    return all(callable(getattr(cls, m, None)) for m in ("begin", "add", "finish"))
+
+
+def _call(step, cls, stage, job: Job) -> Job:
+    try:
+        out = stage(job)
+    except SvgRetargetError:
+        raise
+    except Exception as exc:
+        raise StageError(f"stage {step.use!r} failed: {type(exc).__name__}: {exc}") from exc
+    if not isinstance(out, Job):
+        raise StageError(f"stage {step.use!r} returned {type(out).__name__}, expected a Job")
+    return out
+
+
+def _logged(log: tuple, name: str, seconds: float) -> tuple:
+    """Add seconds to a stage's entry (batches of one stage add up), in first-run order."""
+    names = [n for n, _ in log]
+    if name in names:
+        i = names.index(name)
+        return log[:i] + ((name, log[i][1] + seconds),) + log[i + 1:]
+    return log + ((name, seconds),)
+
+
+def run_from(job: Job, registry: StageRegistry | None = None, batch: int | None = None) -> Job:
+    """Run ``job.spec.pipeline`` on a job whose earlier fields may already be filled.
+
+    Consecutive stages that are maps over frames (``streams = True``) run on batches of
+    ``batch`` frames (default :data:`BATCH`; ``0`` runs every stage on the whole job), and a
+    writing stage after them that takes batches (see :func:`is_sink`) gets each batch as it is
+    done: the frames are never all in memory at once. Otherwise the batches' rows are joined
+    again for the next stage. Either way the bytes out are the same.
+    """
     registry = registry or StageRegistry.installed()
-    for step in job.spec.pipeline:
-        cls = registry.get(step.use)
-        stage = cls(step.config)
+    batch = BATCH if batch is None else batch
+    steps = [(step, registry.get(step.use)) for step in job.spec.pipeline]
+    i = 0
+    while i < len(steps):
+        j = i
+        while batch and j < len(steps) and streams(steps[j][1]):
+            j += 1
+        if j > i and _splittable(job, steps[i][1]):
+            sink = steps[j] if j < len(steps) and is_sink(steps[j][1]) else None
+            job = _stream(job, steps[i:j], sink, batch)
+            i = j + (sink is not None)
+            continue
+        step, cls = steps[i]
         t0 = time.perf_counter()
-        try:
-            out = stage(job)
-        except SvgRetargetError:
-            raise
-        except Exception as exc:
-            raise StageError(f"stage {step.use!r} failed: {type(exc).__name__}: {exc}") from exc
-        if not isinstance(out, Job):
-            raise StageError(f"stage {step.use!r} returned {type(out).__name__}, expected a Job")
-        job = dataclasses.replace(out, log=out.log + ((cls.name, time.perf_counter() - t0),))
+        out = _call(step, cls, cls(step.config), job)
+        job = dataclasses.replace(out, log=_logged(out.log, cls.name, time.perf_counter() - t0))
+        i += 1
     return job
+
+
+def _rows(job: Job) -> int:
+    for name in ROW_FIELDS[:-2]:
+        v = getattr(job, name)
+        if v is not None:
+            return (v.weights if name == "fit" else getattr(v, "scale", v)).shape[0]
+    return 0
+
+
+def _splittable(job: Job, first) -> bool:
+    return ("frames" in first.requires and len(job.frames) > 0) or _rows(job) > 0
+
+
+def take_rows(value, rows: slice):
+    """Rows of a per-frame value: an array, a tuple, or a dataclass of arrays (SimilarityFit, Fit)."""
+    if value is None:
+        return None
+    if dataclasses.is_dataclass(value):
+        out = {}
+        for f in dataclasses.fields(value):
+            v = getattr(value, f.name)
+            out[f.name] = v[rows] if hasattr(v, "ndim") and v.ndim >= 1 and v.shape[0] > 0 else v
+        return type(value)(**out)
+    return value[rows]
+
+
+def join_rows(values: list):
+    """Per-frame values of several batches joined along frames (see :func:`take_rows`)."""
+    import numpy as np
+
+    first = values[0]
+    if first is None:
+        return None
+    if isinstance(first, tuple):
+        return sum(values, ())
+    if dataclasses.is_dataclass(first):
+        out = {}
+        for f in dataclasses.fields(first):
+            v = getattr(first, f.name)
+            out[f.name] = (np.concatenate([getattr(x, f.name) for x in values])
+                           if hasattr(v, "ndim") and v.ndim >= 1 else v)
+        return type(first)(**out)
+    return np.concatenate(values)
+
+
+def _batches(job: Job, by_frames: bool, size: int):
+    """Sub-jobs of ``size`` frames (or rows) each, with ``frame_offset`` set."""
+    if by_frames:
+        chunk: list = []
+        start = 0
+        for d in job.frames:
+            chunk.append(d)
+            if len(chunk) == size:
+                yield dataclasses.replace(job, frames=tuple(chunk), frame_offset=start, skipped=(), log=())
+                start += size
+                chunk = []
+        if chunk or start == 0:
+            yield dataclasses.replace(job, frames=tuple(chunk), frame_offset=start, skipped=(), log=())
+        return
+    total = _rows(job)
+    for start in range(0, total, size):
+        rows = slice(start, start + size)
+        yield dataclasses.replace(job, **{n: take_rows(getattr(job, n), rows) for n in ROW_FIELDS},
+                                  frame_offset=start, skipped=(), log=())
+
+
+def _stream(job: Job, run: list, sink, size: int) -> Job:
+    """Run stages that stream on batches; feed a sink, or join the batches' rows."""
+    by_frames = "frames" in run[0][1].requires and len(job.frames) > 0
+    total = len(job.frames) if by_frames else _rows(job)
+    progress = job.progress
+    provided = {n for _, cls in run for n in cls.provides}
+    if sink is not None:  # what the sink and the final job need; the rest of a batch is let go
+        provided = (provided - set(ROW_FIELDS)) | (set(sink[1].requires) & provided) | set(KEPT_FOR_SINK)
+    state = None
+    kept: list[Job] = []
+    log, skipped, last = job.log, job.skipped, None
+    for part, batch_log, batch_skipped in _processed(job, run, by_frames, size, provided, total):
+        for n, t in batch_log:
+            log = _logged(log, n, t)
+        skipped += batch_skipped
+        if part is None:  # a batch of bad frames only: the others may still do
+            continue
+        if sink is not None:
+            step, cls = sink
+            t0 = time.perf_counter()
+            if state is None:
+                writer = cls(step.config)
+                state = writer.begin(part)
+            writer.add(state, part)
+            log = _logged(log, cls.name, time.perf_counter() - t0)
+            part = dataclasses.replace(part, **{n: getattr(part, n) if n in KEPT_FOR_SINK else None
+                                                for n in ROW_FIELDS})
+        part = dataclasses.replace(part, frames=())  # the batch's drawings are done with
+        kept.append(part)
+        last = part
+    if last is None:
+        raise NoUsableFrames(f"{job.spec.source.frames}: no usable frames", skipped)
+    joined = dataclasses.replace(last, **{n: join_rows([getattr(p, n) for p in kept]) for n in ROW_FIELDS},
+                                 frames=job.frames, frame_offset=0, skipped=skipped, log=log,
+                                 progress=progress)
+    if sink is None:
+        return joined
+    step, cls = sink
+    t0 = time.perf_counter()
+    out = writer.finish(state, joined)
+    return dataclasses.replace(out, log=_logged(out.log, cls.name, time.perf_counter() - t0))
+
+
+#: The stages of the run being spread over processes, and the fields to send back: set before
+#: the worker processes are forked, so that they inherit them (stage classes need not pickle).
+_FORKED: list = []
+
+
+def _run_batch(part: Job, stages: list | None = None, provided: set | None = None) -> tuple:
+    """Run the streaming stages on one batch: ``(fields provided, or None, stage log, skipped)``.
+    In a worker process, the stages are those set in :data:`_FORKED` before the fork."""
+    if stages is None:
+        stages, provided = _FORKED[0]
+    log: list = []
+    try:
+        for step, cls, stage in stages:
+            t0 = time.perf_counter()
+            part = _call(step, cls, stage, part)
+            log.append((cls.name, time.perf_counter() - t0))
+    except NoUsableFrames as exc:
+        return None, log, exc.skipped
+    return {n: getattr(part, n) for n in provided}, log, part.skipped
+
+
+def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, total: int):
+    """``(batch job or None, stage log, skipped)`` for each batch in order, computed here or, with
+    ``spec.workers > 1``, in that many processes while this one reads the next batches."""
+    import collections
+    import multiprocessing
+
+    progress = job.progress
+    stages = [(step, cls, cls(step.config)) for step, cls in run]
+    workers = getattr(job.spec, "workers", 1) or 1
+    parts = _batches(dataclasses.replace(job, progress=None), by_frames, size)
+
+    def read():
+        t0 = time.perf_counter()
+        part = next(parts, None)  # reads the batch's frames when they stream from disk
+        return part, ([("load", time.perf_counter() - t0)] if by_frames else [])
+
+    if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        while True:
+            part, log = read()
+            if part is None:
+                return
+            if progress is not None:
+                o = part.frame_offset
+                part = dataclasses.replace(part, progress=lambda s, d, t, o=o: progress(s, o + d, total))
+            fields, stage_log, skipped = _run_batch(part, stages, provided)
+            yield (None if fields is None else dataclasses.replace(part, **fields, progress=None),
+                   log + stage_log, skipped)
+    from concurrent.futures import ProcessPoolExecutor
+
+    one = dataclasses.replace(job.spec, workers=1) if dataclasses.is_dataclass(job.spec) else job.spec
+    _FORKED[:] = [(stages, provided)]
+    pending: collections.deque = collections.deque()
+    done = 0
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
+                             initializer=single_threaded) as pool:
+        while True:
+            while len(pending) <= workers:
+                part, log = read()
+                if part is None:
+                    break
+                part = dataclasses.replace(part, spec=one)
+                pending.append((part, log, pool.submit(_run_batch, part)))
+            if not pending:
+                return
+            part, log, future = pending.popleft()
+            fields, stage_log, skipped = future.result()
+            done += len(part.frames) if by_frames else _rows(part)
+            if progress is not None:
+                progress("capture", done, total)
+            yield (None if fields is None else dataclasses.replace(part, **fields, spec=job.spec),
+                   log + stage_log, skipped)
+
+
+def single_threaded() -> None:
+    # each worker is one of N processes: a multi-threaded BLAS in each would fight over the cores
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)

@@ -72,3 +72,116 @@ def test_config_must_be_frozen_with_defaults():
 
     with pytest.raises(StageError, match="frozen"):
         validate_stage(S, "stage 's'")
+
+
+def _many_frames(hop, copies: int, bad_first: int = 0) -> None:
+    """hop's 24 frames ``copies`` times over (as many.svg), the first ``bad_first`` of them drawn
+    as a straight line (unusable)."""
+    import re
+
+    text = (hop / "source_frames.svg").read_text()
+    head, rest = text.split("\n", 2)[0:2], text.split("\n", 2)[2]
+    layers = re.findall(r"  <g .*?</g>\n", rest[: rest.rindex("</svg>")], flags=re.S) * copies
+    for i in range(bad_first):
+        layers[i] = re.sub(r' d="[^"]*"', ' d="M0,0 L10,10 L20,20 Z"', layers[i])
+    (hop / "many.svg").write_text("\n".join(head) + "\n" + "".join(layers) + "</svg>\n")
+
+
+def _job(hop, out: str, **extra):
+    from svgretarget.config import parse_job
+
+    data = {"source": {"keys": "source_keys.svg", "frames": "many.svg"}, "target": {"keys": "target_keys.svg"},
+            "output": {"frames": f"{out}/frames", "animation": f"{out}/anim.svg", "layered": f"{out}/layers.svg",
+                       "motion": f"{out}/motion.json"}}
+    return dataclasses.replace(parse_job(data, str(hop), "test"), **extra)
+
+
+def _tree(folder):
+    import os
+
+    return {os.path.relpath(os.path.join(d, f), folder): open(os.path.join(d, f), "rb").read()
+            for d, _, files in os.walk(folder) for f in files if not f.startswith(".svgretarget-manifest")}
+
+
+def test_batches_give_the_bytes_of_one_pass(hop):
+    # 288 frames: batches of 128 (three, the last short) against every stage on the whole job
+    from svgretarget.pipeline import Job, run_from
+
+    _many_frames(hop, 12)
+    whole = run_from(Job(spec=_job(hop, "whole")), batch=0)
+    batched = run_from(Job(spec=_job(hop, "batched")), batch=128)
+    a, b = _tree(hop / "whole"), _tree(hop / "batched")
+    assert len(a) == 288 + 3 and a.keys() == b.keys()
+    assert all(a[k] == b[k] for k in a)
+    assert batched.frame_numbers == whole.frame_numbers == tuple(range(1, 289))
+    # with a writer at the end, the frames' arrays are not kept; the motion is
+    assert batched.result_desc is None and whole.result_desc is None
+    assert batched.fit.weights.shape[0] == 288
+    assert dict(batched.log).keys() == dict(whole.log).keys()
+
+
+def test_a_batch_of_bad_frames_only_is_skipped_and_the_rest_written(hop):
+    from svgretarget.pipeline import Job, run_from
+
+    _many_frames(hop, 6, bad_first=130)  # batch 1 all bad, batch 2 partly
+    job = run_from(Job(spec=_job(hop, "out", skip_bad_frames=True)), batch=128)
+    assert len(job.skipped) == 130 and all("one line" in why for _, why in job.skipped)
+    assert job.frame_numbers == tuple(range(131, 145))
+    names = sorted(p.name for p in (hop / "out" / "frames").iterdir() if p.name.startswith("frame-"))
+    assert names[0] == "frame-0131.svg" and len(names) == 14
+
+
+def test_no_usable_frame_in_any_batch_is_an_error(hop):
+    from svgretarget.errors import NoUsableFrames
+    from svgretarget.pipeline import Job, run_from
+
+    _many_frames(hop, 6, bad_first=144)
+    with pytest.raises(NoUsableFrames, match="no usable frames"):
+        run_from(Job(spec=_job(hop, "out", skip_bad_frames=True)), batch=128)
+    assert not (hop / "out").exists()
+
+
+def test_workers_spread_batches_with_the_same_bytes(hop):
+    from svgretarget.pipeline import Job, run_from
+
+    _many_frames(hop, 12)
+    run_from(Job(spec=_job(hop, "one")), batch=128)
+    job = run_from(Job(spec=_job(hop, "two", workers=2)), batch=128)
+    a, b = _tree(hop / "one"), _tree(hop / "two")
+    assert a.keys() == b.keys() and all(a[k] == b[k] for k in a)
+    assert job.fit.weights.shape[0] == 288
+
+
+def test_a_write_that_stops_half_way_keeps_what_it_wrote(hop, monkeypatch):
+    # the frames written before a failure are in the manifest: the next run replaces them
+    # without --force, and a file svgretarget did not write is still refused
+    import svgretarget.stages.io as sio
+    from svgretarget.errors import InputError
+    from svgretarget.pipeline import Job, run_from
+
+    _many_frames(hop, 1)
+    real = sio.atomic_write
+    calls = []
+
+    def failing(path, text):
+        calls.append(path)
+        if len(calls) == 10:
+            raise InputError(f"{path}: cannot write: disk full")
+        return real(path, text)
+
+    monkeypatch.setattr(sio, "atomic_write", failing)
+    with pytest.raises(InputError, match="disk full"):
+        run_from(Job(spec=_job(hop, "out")))
+    monkeypatch.setattr(sio, "atomic_write", real)
+    import json
+
+    frames = hop / "out" / "frames"
+    on_disk = {p.name for p in frames.glob("frame-*.svg")}
+    listed = set(json.loads((frames / ".svgretarget-manifest.json").read_text())["files"])
+    assert "frame-0010.svg" not in on_disk and on_disk == listed and len(on_disk) < 24
+    (frames / "frame-0010.svg").write_text("mine")  # where the failed write was: now the user's
+    with pytest.raises(InputError, match="frame-0010.svg"):
+        run_from(Job(spec=_job(hop, "out")))
+    (frames / "frame-0010.svg").unlink()
+    job = run_from(Job(spec=_job(hop, "out")))
+    assert len(list(frames.glob("frame-*.svg"))) == 24 and job.written

@@ -126,9 +126,9 @@ def degenerate_reason(points: np.ndarray, rel_tol: float = 1e-9) -> str | None:
     span = float(np.max(np.abs(pts - pts[0])))
     if span == 0.0:
         return "it is a single point (zero length)"
-    centred = pts - pts.mean()
-    x = np.stack([centred.real, centred.imag])
-    sv = np.linalg.svd(x, compute_uv=False)
-    if sv[1] <= rel_tol * sv[0]:
+    # distance of every point from the line through the first point and the farthest one
+    far = pts[np.argmax(np.abs(pts - pts[0]))] - pts[0]
+    off = np.abs(((pts - pts[0]) * np.conj(far / abs(far))).imag)
+    if float(np.max(off)) <= rel_tol * span:
         return "all its points lie on one line (zero area)"
     return None

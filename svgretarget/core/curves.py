@@ -91,10 +91,11 @@ def deviation(a: np.ndarray, segments: int, probes: int = 4) -> np.ndarray:
     return np.max(np.abs(approx - exact), axis=(-1, -2))
 
 
-def segments_for(a: np.ndarray, tolerance: float) -> int:
-    """The least segment count in :data:`LADDER` within ``tolerance`` for every contour of ``a``."""
+def segments_for(a: np.ndarray, tolerance: float, at_least: int = 0) -> int:
+    """The least segment count in :data:`LADDER`, not below ``at_least``, within ``tolerance``
+    for every contour of ``a`` (the largest count if none is)."""
     flat = np.asarray(a).reshape(-1, np.asarray(a).shape[-1])
     for s in LADDER:
-        if np.all(deviation(flat, s) <= tolerance):
+        if s >= at_least and np.all(deviation(flat, s) <= tolerance):
             return s
     return LADDER[-1]

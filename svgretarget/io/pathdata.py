@@ -152,6 +152,9 @@ _LETTERS = re.compile(r"[A-DF-Za-df-z]")
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
+_SEPARATORS = str.maketrans({c: " " for c in "MmCcZz,"})
+
+
 def _cubic_only(d: str):
     """Control points (S, 4) of a path that is one ``M`` then cubics (``C`` or ``c``, implicit
     repeats) and an optional ``Z``: what Inkscape and most tools write for smooth outlines.
@@ -165,11 +168,16 @@ def _cubic_only(d: str):
         return None
     cut = d.index(letters[1])
     head = _NUMBER.findall(d[:cut])
-    body = _NUMBER.findall(d[cut:])
-    if len(head) != 2 or not body or len(body) % 6:
+    if len(head) != 2 or "_" in d:  # float() would read "1_0"; the general reader refuses it
+        return None
+    try:  # numbers apart by spaces or commas; compact forms ("1.5-2", ".5.5") go to the regex
+        body = np.array(d[cut:].translate(_SEPARATORS).split(), dtype=float)
+    except ValueError:
+        body = np.array(_NUMBER.findall(d[cut:]), dtype=float)
+    if not body.size or body.size % 6:
         return None
     start = complex(float(head[0]), float(head[1]))
-    xy = np.array(body, dtype=float).reshape(-1, 3, 2)
+    xy = body.reshape(-1, 3, 2)
     pts = xy[..., 0] + 1j * xy[..., 1]  # (S, 3): c1, c2, end
     if letters[1] == "c":
         # relative: each segment's points are offsets from the segment's start
@@ -180,26 +188,20 @@ def _cubic_only(d: str):
     return np.column_stack([starts, pts]), closed
 
 
-def _bernstein(ctrl: np.ndarray, k: int) -> np.ndarray:
-    t = (np.arange(k) / k)[:, None]
-    basis = np.hstack([(1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t**2 * (1 - t), t**3])
-    return ctrl @ basis.T
-
-
 def _fast(ctrl: np.ndarray, closed: bool, density: int) -> list[tuple[np.ndarray, bool]]:
     lengths = np.abs(np.diff(ctrl, axis=1)).sum(axis=1)
     end, first = ctrl[-1, 3], ctrl[0, 0]
     gap = closed and end != first  # Z draws a straight closing segment (as the general reader)
     total = (float(lengths.sum()) + (abs(first - end) if gap else 0.0)) or 1.0
     counts = np.clip(np.ceil(density * lengths / total), 8, 4 * density).astype(int)
-    pieces: list = [None] * len(ctrl)
-    for k in np.unique(counts):
-        rows = np.nonzero(counts == k)[0]
-        for j, row in zip(rows, _bernstein(ctrl[rows], int(k))):
-            pieces[j] = row
+    # every sample of every segment at once: its segment and its parameter t = j / count
+    seg = np.repeat(np.arange(len(ctrl)), counts)
+    t = (np.arange(seg.size) - np.repeat(np.cumsum(counts) - counts, counts)) / counts[seg]
+    u = 1 - t
+    c = ctrl[seg]
+    z = u * u * (u * c[:, 0] + 3 * t * c[:, 1]) + t * t * (3 * u * c[:, 2] + t * c[:, 3])
     if gap:
-        pieces.append(np.array([end]))
-    z = np.concatenate(pieces)
+        z = np.append(z, end)
     if not np.all(np.isfinite(z)):
         raise InputError("path data gives NaN or infinite coordinates")
     if not closed:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import tempfile
@@ -79,18 +80,35 @@ def _pairs(z: np.ndarray, precision: int) -> list[str]:
     return text.split()
 
 
-def atomic_write(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename, so no reader sees half."""
+def atomic_write(path: str, text) -> str:
+    """Write ``text`` (a string, or an iterable of strings written in turn) to ``path`` through a
+    temporary file and a rename, so that no reader sees half a file.
+
+    Returns
+    -------
+    str
+        The SHA-256 of the bytes written (for the folder's manifest).
+    """
     folder = os.path.dirname(os.path.abspath(path))
+    tmp = os.path.join(folder, f".{os.path.basename(path)}.svgretarget-tmp")
     try:
         os.makedirs(folder, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".svgretarget-", suffix=".tmp")
+        # a fixed name, created with the umask's permissions (no chmod); a name left by a run
+        # that was killed, or taken by a run at the same time, falls back to a random one
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            fd, tmp = tempfile.mkstemp(dir=folder, prefix=".svgretarget-", suffix=".tmp")
+            os.chmod(tmp, 0o666 & ~_UMASK)
     except OSError as exc:
         raise InputError(f"{path}: cannot write here: {exc.strerror or exc}") from None
+    sha = hashlib.sha256()
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; outputs are ordinary files
+        with os.fdopen(fd, "wb") as fh:
+            for piece in ((text,) if isinstance(text, str) else text):
+                data = piece.encode("utf-8")
+                sha.update(data)
+                fh.write(data)
         os.replace(tmp, path)
     except BaseException as exc:
         if os.path.exists(tmp):
@@ -98,24 +116,41 @@ def atomic_write(path: str, text: str) -> None:
         if isinstance(exc, OSError):
             raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
         raise
+    return sha.hexdigest()
 
 
-def _drawing(page: Page):
-    import svgwrite
+def _escape(text: str) -> str:
+    """An attribute value as XML writes it (XML 1.0 section 3.3.3: line ends kept as references)."""
+    for a, b in (("&", "&amp;"), ("<", "&lt;"), (">", "&gt;"), ('"', "&quot;"), ("\r", "&#13;"),
+                 ("\n", "&#10;"), ("\t", "&#09;")):
+        if a in text:
+            text = text.replace(a, b)
+    return text
 
-    kw = {}
-    if page.width is not None and page.height is not None:
-        kw["size"] = (page.width, page.height)
-    dwg = svgwrite.Drawing(profile="full", debug=False, **kw)
+
+def element(tag: str, attrs: dict, children: str = "", close: bool = False) -> str:
+    """One element, attributes in name order and empty ones left out (as svgwrite writes them)."""
+    text = "".join(f' {k}="{_escape(str(v))}"' for k, v in sorted(attrs.items()) if v is not None and str(v) != "")
+    if children or close:
+        return f"<{tag}{text}>{children}</{tag}>"
+    return f"<{tag}{text} />"
+
+
+def _root(page: Page, extra: dict | None = None) -> dict:
+    attrs = {"baseProfile": "full", "version": "1.1", "xmlns": "http://www.w3.org/2000/svg",
+             "xmlns:ev": "http://www.w3.org/2001/xml-events", "xmlns:xlink": "http://www.w3.org/1999/xlink"}
+    # without both sizes, the SVG 1.1 defaults (section 5.1.2), written out
+    sized = page.width is not None and page.height is not None
+    attrs.update(width=page.width if sized else "100%", height=page.height if sized else "100%")
     if page.viewbox:
-        dwg.attribs["viewBox"] = page.viewbox
-    return dwg
+        attrs["viewBox"] = page.viewbox
+    attrs.update(extra or {})
+    return attrs
 
 
-def _styled(el, style):
-    for k, v in style:
-        el.attribs[k] = v
-    return el
+def _document(page: Page, body: str, meta: str | None, extra: dict | None = None) -> str:
+    """A whole SVG document: the ``<svg>`` root, the metadata first, then ``body``."""
+    return element("svg", _root(page, extra), (meta or "") + body, close=True) + "\n"
 
 
 def metadata(version: str, digest: str) -> str:
@@ -124,50 +159,118 @@ def metadata(version: str, digest: str) -> str:
             f'job="{digest}" /></metadata>')
 
 
-def _finish(dwg, meta: str | None) -> str:
-    # svgwrite opens every document with an empty <defs />; metadata takes its place
-    text = dwg.tostring()
-    return text.replace("<defs />", meta or "", 1) + "\n"
+def _path(part: OutPart, d: str, id_: str, label: bool = False, children: str = "") -> str:
+    attrs = {"d": d, "id": id_}
+    if label:  # ids must be unique per file; Inkscape's Objects panel shows the part's name
+        attrs["inkscape:label"] = part.label
+    attrs.update(dict(part.style))
+    return element("path", attrs, children)
 
 
-def _paths(dwg, parent, parts: list[OutPart], precision: int, suffix: str = "", label: bool = False) -> None:
-    for p in parts:
-        el = dwg.path(d=p.d or path_data(p.contours, precision, p.closed), id=p.label + suffix)
-        if label:  # ids must be unique per file; Inkscape's Objects panel shows the part's name
-            el.attribs["inkscape:label"] = p.label
-        parent.add(_styled(el, p.style))
+def _paths(parts: list[OutPart], precision: int, suffix: str = "", label: bool = False) -> str:
+    return "".join(_path(p, p.d or path_data(p.contours, precision, p.closed), p.label + suffix, label)
+                   for p in parts)
+
+
+_SLOT = re.compile(r"@@svgretarget-slot-(\d+)@@")
+
+
+def _slot(i: int) -> str:
+    return f"@@svgretarget-slot-{i}@@"
+
+
+def _pieces(text: str) -> list:
+    """Serialised SVG cut at its slots: literal strings, and slot numbers where values go.
+    (Path data and the slots hold no characters XML would escape, so filling a slot gives the
+    bytes the value itself would have given.)"""
+    bits = _SLOT.split(text)
+    return [int(b) if i % 2 else b for i, b in enumerate(bits)]
+
+
+def _fill(pieces: list, values) -> list[str]:
+    return [values[p] if isinstance(p, int) else p for p in pieces]
+
+
+class FrameTemplate:
+    """The SVG of one output frame, made once with a slot for each path's data; every frame of a
+    job then only fills the slots (all frames share page, parts and styles)."""
+
+    def __init__(self, page: Page, parts: list[OutPart], meta: str | None = None):
+        slots = [OutPart(p.label, (), p.style, p.closed, _slot(i)) for i, p in enumerate(parts)]
+        self.pieces = _pieces(_document(page, _paths(slots, 0), meta))
+
+    def fill(self, data: list[str]) -> str:
+        """The frame's text, given each part's path data."""
+        return "".join(_fill(self.pieces, data))
 
 
 def frame_svg(page: Page, parts: list[OutPart], precision: int = 3, meta: str | None = None) -> str:
     """The SVG text of one retargeted frame."""
-    dwg = _drawing(page)
-    _paths(dwg, dwg, parts, precision)
-    return _finish(dwg, meta)
+    return FrameTemplate(page, parts, meta).fill([p.d or path_data(p.contours, precision, p.closed)
+                                                  for p in parts])
 
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 
 
+def layered_frame(parts: list[OutPart], label: str, index: int, precision: int = 3) -> str:
+    """One frame of the layered file: an Inkscape layer (``<g inkscape:groupmode="layer">``)
+    labelled like the source frame, hidden unless it is the first (``index`` 0)."""
+    attrs = {"id": f"frame-{index + 1:04d}", "inkscape:groupmode": "layer", "inkscape:label": label}
+    if index:
+        attrs["style"] = "display:none"
+    return element("g", attrs, _paths(parts, precision, f"-{index + 1:04d}", label=True))
+
+
+def layered_shell(page: Page, meta: str | None = None) -> tuple[str, str]:
+    """The layered file around its layers: ``(text before, text after)``."""
+    head, _, tail = _pieces(_document(page, _slot(0), meta, {"xmlns:inkscape": INKSCAPE_NS}))
+    return head, tail
+
+
 def layered_svg(page: Page, frames: list[list[OutPart]], labels: list[str], precision: int = 3,
                 meta: str | None = None) -> str:
     """One Inkscape file, a layer per frame labelled like the source frame, all but the first
-    hidden (Inkscape's layers are ``<g inkscape:groupmode="layer">``)."""
-    dwg = _drawing(page)
-    dwg.attribs["xmlns:inkscape"] = INKSCAPE_NS
-    for i, (parts, label) in enumerate(zip(frames, labels)):
-        g = dwg.g(id=f"frame-{i + 1:04d}")
-        g.attribs["inkscape:groupmode"] = "layer"
-        g.attribs["inkscape:label"] = label
-        if i:
-            g.attribs["style"] = "display:none"
-        _paths(dwg, g, parts, precision, f"-{i + 1:04d}", label=True)
-        dwg.add(g)
-    return _finish(dwg, meta)
+    hidden."""
+    head, tail = layered_shell(page, meta)
+    return head + "".join(layered_frame(parts, label, i, precision)
+                          for i, (parts, label) in enumerate(zip(frames, labels))) + tail
+
+
+def key_times(count: int, interpolate: bool) -> str:
+    """``keyTimes`` of ``count`` frames, equally spaced (plus the closing 1 when tweening)."""
+    times = ";".join(_num(i / count, 6) for i in range(count))
+    return times + ";1" if interpolate else times
+
+
+def animation_pieces(page: Page, first: list[OutPart], count: int, fps: float, precision: int = 3,
+                     interpolate: bool = False, meta: str | None = None) -> list:
+    """The animation as literal strings and slots: slot ``j`` takes part ``j``'s ``values``
+    (every frame's path data joined by ``;``, and the first again when tweening).
+
+    Parameters
+    ----------
+    first : list of OutPart
+        The first frame's parts (its path data is each path's ``d``).
+    count : int
+        Number of frames.
+    """
+    dur = f"{_num(count / fps, 6)}s"
+    times = key_times(count, interpolate)
+    body = []
+    for j, part in enumerate(first):
+        anim = element("animate", {"attributeName": "d", "dur": dur, "repeatCount": "indefinite",
+                                   "values": _slot(j), "keyTimes": times,
+                                   "calcMode": "linear" if interpolate else "discrete"})
+        body.append(_path(part, part.d or path_data(part.contours, precision, part.closed), part.label,
+                          children=anim))
+    return _pieces(_document(page, "".join(body), meta))
 
 
 def animation_svg(page: Page, frames: list[list[OutPart]], fps: float, precision: int = 3,
                   interpolate: bool = False, meta: str | None = None) -> str:
-    """One looping SVG animation: one path per target part, one ``d`` keyframe per frame.
+    """One looping SVG animation: one path per target part, one ``d`` keyframe per frame
+    (SMIL ``<animate attributeName="d">``, SVG 1.1 section 19.2.9).
 
     Parameters
     ----------
@@ -178,22 +281,9 @@ def animation_svg(page: Page, frames: list[list[OutPart]], fps: float, precision
     interpolate : bool
         Tween linearly between frames instead of showing each for ``1/fps`` s (``discrete``).
     """
-    dwg = _drawing(page)
-    count = len(frames)
-    dur = f"{_num(count / fps, 6)}s"
-    if interpolate:
-        times = ";".join(_num(i / count, 6) for i in range(count)) + ";1"
-    else:
-        times = ";".join(_num(i / count, 6) for i in range(count))
-    for j, first in enumerate(frames[0]):
-        values = [fr[j].d or path_data(fr[j].contours, precision, fr[j].closed) for fr in frames]
-        if interpolate:
-            values.append(values[0])
-        el = _styled(dwg.path(d=values[0], id=first.label), first.style)
-        anim = dwg.animate(attributeName="d", dur=dur, repeatCount="indefinite")
-        anim.attribs["values"] = ";".join(values)
-        anim.attribs["keyTimes"] = times
-        anim.attribs["calcMode"] = "linear" if interpolate else "discrete"
-        el.add(anim)
-        dwg.add(el)
-    return _finish(dwg, meta)
+    values = []
+    for j in range(len(frames[0])):
+        ds = [fr[j].d or path_data(fr[j].contours, precision, fr[j].closed) for fr in frames]
+        values.append(";".join(ds + ds[:1] if interpolate else ds))
+    pieces = animation_pieces(page, frames[0], len(frames), fps, precision, interpolate, meta)
+    return "".join(_fill(pieces, values))

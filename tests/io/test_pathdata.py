@@ -76,12 +76,14 @@ def test_smooth_commands_reflect_the_previous_control_point():
 
 @settings(max_examples=100, deadline=None, suppress_health_check=list(HealthCheck))
 @given(st.lists(st.tuples(num, num, num, num, num, num), min_size=1, max_size=10), num, num,
-       st.booleans(), st.booleans(), st.booleans())
-def test_fast_cubic_path_equals_the_general_reader(segs, x, y, relative, repeat, close):
+       st.booleans(), st.booleans(), st.booleans(), st.booleans())
+def test_fast_cubic_path_equals_the_general_reader(segs, x, y, relative, repeat, close, compact):
     import svgretarget.io.pathdata as P
 
     c = "c" if relative else "C"
     body = (" " if repeat else f" {c}").join(" ".join(f"{v:g}" for v in s) for s in segs)
+    if compact:  # "1-2": no separator before a minus sign, as minifiers write
+        body = body.replace(" -", "-")
     d = f"{'m' if relative else 'M'}{x:g},{y:g} {c}{body}{' Z' if close else ''}"
     assert P._cubic_only(d) is not None
     fast = P.polylines(d)
