@@ -2,6 +2,7 @@
 
     python bench/run.py            # the full table (a few minutes on 2 cores)
     python bench/run.py --quick    # fewer frames
+    python bench/run.py --end-to-end [--frames 20000 --runs 1]   # the job as a process alone
 
 Prints a markdown table: mean and max symmetric chamfer error as % of the true target's
 bounding-box diagonal, capture speed (frames per second of sample .. retarget, in process), and
@@ -119,8 +120,12 @@ def measure(scenario, frames_in, method):
     return err, len(frames_in) / dt, peak / 2**20, job
 
 
-def end_to_end(frames=1000, keys=6, workers=(1, 2)):
-    """A job of 1000 frames, K = 6, N = 256, run as a process: wall time and stage profile."""
+def end_to_end(frames=1000, keys=6, workers=(1, 2), runs=5):
+    """A job of ``frames`` frames, K = 6, N = 256, run as a process: wall time, peak RSS and a
+    stage profile. Each run writes into an empty output folder (a first run: every file is new);
+    one more run writes over the outputs of the one before (``--force``)."""
+    import shutil
+
     sc = blob_scenario(keys=keys, frames=frames, seed=1)
     rng = np.random.default_rng(1)
     place = lambda z: 200 + 150j + 60 * z  # noqa: E731
@@ -132,42 +137,61 @@ def end_to_end(frames=1000, keys=6, workers=(1, 2)):
         with open(f"{d}/fr.svg", "w") as fh:
             fh.write(layered_svg([(f"f{i}", [("body", bezier_path_data(place(redraw(
                 f.outline, int(rng.integers(0, 4096)), bool(rng.integers(0, 2))))))]) for i, f in enumerate(sc.frames)]))
+        del sc
         with open(f"{d}/job.yaml", "w") as fh:
             fh.write("source: {keys: sk.svg, frames: fr.svg}\ntarget: {keys: tk.svg}\n"
                      "output: {frames: out, animation: anim.svg}\n")
         exe = os.path.join(os.path.dirname(sys.executable), "svgretarget")
+
+        def once(w, fresh):
+            if fresh:
+                shutil.rmtree(f"{d}/out", ignore_errors=True)
+                if os.path.exists(f"{d}/anim.svg"):
+                    os.unlink(f"{d}/anim.svg")
+            t0 = time.perf_counter()
+            subprocess.run(["/usr/bin/time", "-f", "%M", "-o", f"{d}/rss", exe, "run", "-q", "--force",
+                            "--workers", str(w), f"{d}/job.yaml"], check=True)
+            wall = time.perf_counter() - t0
+            with open(f"{d}/rss") as fh:
+                return wall, int(fh.read().split()[-1]) / 1024  # MiB, the largest process
+
         walls = {}
         for w in workers:
-            for _ in range(3):
-                t0 = time.perf_counter()
-                subprocess.run(["/usr/bin/time", "-f", "%M", "-o", f"{d}/rss", exe, "run", "-q", "--force",
-                                "--workers", str(w), f"{d}/job.yaml"], check=True)
-                walls.setdefault(w, []).append(time.perf_counter() - t0)
-            with open(f"{d}/rss") as fh:
-                walls[w].append(int(fh.read().split()[-1]) / 1024)  # peak RSS, MiB, of the last run
+            fresh = [once(w, True) for _ in range(runs)]
+            walls[w] = ([t for t, _ in fresh], max(m for _, m in fresh), once(w, False)[0])
         code = ("import time,json;t=time.perf_counter();from svgretarget.config import load_job;"
                 "from svgretarget.pipeline import run;j=run(load_job(%r));"
                 "print(json.dumps([[n,s] for n,s in j.log]))" % f"{d}/job.yaml")
         import json
 
+        shutil.rmtree(f"{d}/out", ignore_errors=True)
+        os.unlink(f"{d}/anim.svg")
         log = json.loads(subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                                         text=True).stdout)
         size = os.path.getsize(f"{d}/fr.svg")
     return walls, log, size
 
 
+def _end_to_end_report(frames, runs):
+    walls, log, size = end_to_end(frames, runs=runs)
+    print(f"{frames} frames, K = 6, N = 256 ({size / 2**20:.1f} MiB of frames), as a process:")
+    for w, (times, rss, over) in walls.items():
+        print(f"--workers {w}: best {min(times):.2f} s, median {sorted(times)[len(times) // 2]:.2f} s of "
+              f"{len(times)} first runs ({', '.join(f'{t:.2f}' for t in times)}); over the outputs of a "
+              f"run before: {over:.2f} s; peak RSS {rss:.0f} MiB (largest process)")
+    print("stage profile, one worker (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--frames", type=int, default=None)
-    ap.add_argument("--end-to-end", action="store_true", help="only the 1000-frame job as a process")
+    ap.add_argument("--end-to-end", action="store_true", help="only the end-to-end job as a process "
+                                                               "(1000 frames, or --frames)")
+    ap.add_argument("--runs", type=int, default=5, help="first runs per worker count, end to end")
     args = ap.parse_args()
     if args.end_to_end:
-        walls, log, size = end_to_end()
-        for w, times in walls.items():
-            print(f"--workers {w}: best {min(times[:-1]):.2f} s ({', '.join(f'{t:.2f}' for t in times[:-1])}), "
-                  f"peak RSS {times[-1]:.0f} MiB")
-        print("stage profile, one worker (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
+        _end_to_end_report(args.frames or 1000, args.runs)
         return
     frames = args.frames or (30 if args.quick else 100)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
@@ -187,12 +211,8 @@ def main() -> None:
     b = measure(sc, redrawn(sc, 2), "default (joint + reparametrise)")[3].result
     inv = scenario_error(a, [list(r) for r in b])
     print(f"\nredrawing invariance (blobs, 3 keys): mean {inv.mean():.4f} %, max {inv.max():.4f} % of the diagonal")
-    walls, log, size = end_to_end()
-    for w, times in walls.items():
-        print(f"\nend to end, 1000 frames, K = 6, N = 256 ({size / 2**20:.1f} MiB of frames), as a process, "
-              f"--workers {w}: {min(times[:-1]):.2f} s best of 3 ({', '.join(f'{t:.2f}' for t in times[:-1])}); "
-              f"peak RSS {times[-1]:.0f} MiB")
-    print("\nstage profile, one worker (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
+    print()
+    _end_to_end_report(1000, args.runs)
 
 
 if __name__ == "__main__":

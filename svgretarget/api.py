@@ -79,7 +79,8 @@ def capture(spec: JobSpec, out: str, progress=None):
     path = os.path.abspath(out)
     before, _ = split_capture(spec)
     manifest.check([path], spec.force)
-    job = run_from(Job(spec=dataclasses.replace(spec, pipeline=before), progress=progress))
+    job = run_from(Job(spec=dataclasses.replace(spec, pipeline=before), progress=progress),
+                   keep=("fit", "frame_numbers", "frame_labels"))
     from svgretarget.stages.io import motion_of
 
     text = motion.to_json(motion_of(job))

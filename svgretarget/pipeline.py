@@ -270,7 +270,8 @@ def _logged(log: tuple, name: str, seconds: float) -> tuple:
     return log + ((name, seconds),)
 
 
-def run_from(job: Job, registry: StageRegistry | None = None, batch: int | None = None) -> Job:
+def run_from(job: Job, registry: StageRegistry | None = None, batch: int | None = None,
+             keep: tuple[str, ...] | None = None) -> Job:
     """Run ``job.spec.pipeline`` on a job whose earlier fields may already be filled.
 
     Consecutive stages that are maps over frames (``streams = True``) run on batches of
@@ -278,6 +279,10 @@ def run_from(job: Job, registry: StageRegistry | None = None, batch: int | None 
     writing stage after them that takes batches (see :func:`is_sink`) gets each batch as it is
     done: the frames are never all in memory at once. Otherwise the batches' rows are joined
     again for the next stage. Either way the bytes out are the same.
+
+    ``keep`` names the per-frame fields (:data:`ROW_FIELDS`) the caller wants in the result;
+    with it, the others are let go batch by batch unless a later stage needs them (default:
+    all are kept).
     """
     registry = registry or StageRegistry.installed()
     batch = BATCH if batch is None else batch
@@ -289,7 +294,8 @@ def run_from(job: Job, registry: StageRegistry | None = None, batch: int | None 
             j += 1
         if j > i and _splittable(job, steps[i][1]):
             sink = steps[j] if j < len(steps) and is_sink(steps[j][1]) else None
-            job = _stream(job, steps[i:j], sink, batch)
+            wanted = None if keep is None else set(keep).union(*(cls.requires for _, cls in steps[j:]))
+            job = _stream(job, steps[i:j], sink, batch, wanted)
             i = j + (sink is not None)
             continue
         step, cls = steps[i]
@@ -365,14 +371,17 @@ def _batches(job: Job, by_frames: bool, size: int):
                                   frame_offset=start, skipped=(), log=())
 
 
-def _stream(job: Job, run: list, sink, size: int) -> Job:
-    """Run stages that stream on batches; feed a sink, or join the batches' rows."""
+def _stream(job: Job, run: list, sink, size: int, wanted: set | None = None) -> Job:
+    """Run stages that stream on batches; feed a sink, or join the batches' rows (those
+    ``wanted``, or all)."""
     by_frames = "frames" in run[0][1].requires and len(job.frames) > 0
     total = len(job.frames) if by_frames else _rows(job)
     progress = job.progress
     provided = {n for _, cls in run for n in cls.provides}
     if sink is not None:  # what the sink and the final job need; the rest of a batch is let go
         provided = (provided - set(ROW_FIELDS)) | (set(sink[1].requires) & provided) | set(KEPT_FOR_SINK)
+    elif wanted is not None:
+        provided = (provided - set(ROW_FIELDS)) | (wanted & provided)
     state = None
     kept: list[Job] = []
     log, skipped, last = job.log, job.skipped, None
