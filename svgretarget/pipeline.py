@@ -383,7 +383,7 @@ def _stream(job: Job, run: list, sink, size: int, wanted: set | None = None) -> 
     elif wanted is not None:
         provided = (provided - set(ROW_FIELDS)) | (wanted & provided)
     state = None
-    kept: list[Job] = []
+    kept: list[dict] = []  # each batch's rows
     log, skipped, last = job.log, job.skipped, None
     for part, batch_log, batch_skipped in _processed(job, run, by_frames, size, provided, total):
         for n, t in batch_log:
@@ -401,13 +401,13 @@ def _stream(job: Job, run: list, sink, size: int, wanted: set | None = None) -> 
             log = _logged(log, cls.name, time.perf_counter() - t0)
             part = dataclasses.replace(part, **{n: getattr(part, n) if n in KEPT_FOR_SINK else None
                                                 for n in ROW_FIELDS})
-        part = dataclasses.replace(part, frames=())  # the batch's drawings are done with
-        kept.append(part)
+        kept.append({n: getattr(part, n) for n in ROW_FIELDS})
         last = part
     if last is None:
         raise NoUsableFrames(f"{job.spec.source.frames}: no usable frames", skipped)
-    joined = dataclasses.replace(last, **{n: join_rows([getattr(p, n) for p in kept]) for n in ROW_FIELDS},
-                                 frames=job.frames, frame_offset=0, skipped=skipped, log=log,
+    rows = {n: join_rows([k[n] for k in kept]) for n in ROW_FIELDS}
+    del kept  # the batches' rows are joined: let them go before the writer's last pass
+    joined = dataclasses.replace(last, **rows, frames=job.frames, frame_offset=0, skipped=skipped, log=log,
                                  progress=progress)
     if sink is None:
         return joined
@@ -470,25 +470,34 @@ def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, t
     one = dataclasses.replace(job.spec, workers=1) if dataclasses.is_dataclass(job.spec) else job.spec
     _FORKED[:] = [(stages, provided)]
     pending: collections.deque = collections.deque()
-    done = 0
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                              initializer=single_threaded) as pool:
-        while True:
-            while len(pending) <= workers:
-                part, log = read()
-                if part is None:
-                    break
-                part = dataclasses.replace(part, spec=one)
-                pending.append((part, log, pool.submit(_run_batch, part)))
-            if not pending:
-                return
-            part, log, future = pending.popleft()
-            fields, stage_log, skipped = future.result()
-            done += len(part.frames) if by_frames else _rows(part)
-            if progress is not None:
-                progress("capture", done, total)
-            yield (None if fields is None else dataclasses.replace(part, **fields, spec=job.spec),
-                   log + stage_log, skipped)
+        try:
+            yield from _in_order(pool, read, pending, workers, one, job.spec, by_frames, progress, total)
+        except BaseException:
+            pool.shutdown(cancel_futures=True)  # a batch failed: the ones queued behind it need not run
+            raise
+
+
+def _in_order(pool, read, pending, workers, one, spec, by_frames, progress, total):
+    """Keep ``workers + 1`` batches in the pool, and yield their results in order."""
+    done = 0
+    while True:
+        while len(pending) <= workers:
+            part, log = read()
+            if part is None:
+                break
+            part = dataclasses.replace(part, spec=one)
+            pending.append((part, log, pool.submit(_run_batch, part)))
+        if not pending:
+            return
+        part, log, future = pending.popleft()
+        fields, stage_log, skipped = future.result()
+        done += len(part.frames) if by_frames else _rows(part)
+        if progress is not None:
+            progress("capture", done, total)
+        yield (None if fields is None else dataclasses.replace(part, **fields, spec=spec),
+               log + stage_log, skipped)
 
 
 def single_threaded() -> None:

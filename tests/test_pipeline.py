@@ -185,3 +185,13 @@ def test_a_write_that_stops_half_way_keeps_what_it_wrote(hop, monkeypatch):
     (frames / "frame-0010.svg").unlink()
     job = run_from(Job(spec=_job(hop, "out")))
     assert len(list(frames.glob("frame-*.svg"))) == 24 and job.written
+
+
+def test_a_bad_frame_in_a_worker_is_the_same_error(hop):
+    from svgretarget.errors import InputError
+    from svgretarget.pipeline import Job, run_from
+
+    _many_frames(hop, 12, bad_first=200)
+    with pytest.raises(InputError, match="layer 'frame 01'.*one line"):
+        run_from(Job(spec=_job(hop, "out", workers=2)), batch=128)
+    assert not (hop / "out").exists()

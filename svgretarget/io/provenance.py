@@ -17,10 +17,11 @@ def _files(spec: str) -> list[str]:
 
 
 def _feed(h, path: str) -> None:
+    # the size, then the bytes in blocks: a long frames file is never in memory whole
+    h.update(os.path.getsize(path).to_bytes(8, "little"))
     with open(path, "rb") as fh:
-        data = fh.read()
-    h.update(len(data).to_bytes(8, "little"))
-    h.update(data)
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
 
 
 def capture_digest(source_keys: str, frames: str, settings: list[str]) -> str:
