@@ -13,7 +13,7 @@ from svgretarget.config import option
 from svgretarget.core.fourier import contour, descriptors
 from svgretarget.core.similarity import bbox_similarity, fourier_similarity
 from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise_series
-from svgretarget.pipeline import Job, join_rows, single_threaded, take_rows
+from svgretarget.pipeline import Job, join_rows, single_threaded, take_rows, worker_count
 
 
 #: Frames are fitted in chunks of this many: temporaries stay small and in cache, and the
@@ -32,8 +32,8 @@ def map_chunks(job: Job, fn, tasks: list, label: str) -> list:
     Chunks have a fixed size, so a frame's arithmetic is the same in any process: the same
     bytes out with any number of workers.
     """
-    workers = getattr(job.spec, "workers", 1) or 1
     total = job.frame_desc.shape[0]
+    workers = worker_count(job.spec, total, CHUNK)
     out = []
     if workers <= 1 or len(tasks) <= 1:
         for i, t in enumerate(tasks):

@@ -69,10 +69,11 @@ class _Progress:
 
 FORCE = typer.Option(False, "--force", help="Overwrite files in the outputs that svgretarget did not write.")
 SKIP = typer.Option(False, "--skip-bad-frames", help="Report and skip frames that cannot be used, instead of stopping.")
-WORKERS = typer.Option(1, "--workers", "-j", min=1, help="Processes to spread the capture over (same bytes out).")
+WORKERS = typer.Option(0, "--workers", "-j", min=0, help="Processes to spread the frames over; 0: one per core "
+                       "(same bytes out with any number).")
 
 
-def _run(spec, quiet: bool, force: bool = False, skip: bool = False, workers: int = 1) -> None:
+def _run(spec, quiet: bool, force: bool = False, skip: bool = False, workers: int = 0) -> None:
     import dataclasses
 
     from .pipeline import run

@@ -204,7 +204,7 @@ class JobSpec:
     base_dir: str = "."
     force: bool = False  # overwrite files svgretarget did not write (command line only)
     skip_bad_frames: bool = False  # report and skip frames that cannot be used (command line only)
-    workers: int = 1  # processes the capture's frame chunks are spread over (command line only)
+    workers: int = 1  # processes the frames are spread over; 0: one per core (command line only)
 
 
 DEFAULT_PIPELINE = ("load", "sample", "register", "fourier", "multiscale", "retarget", "write")

@@ -446,8 +446,10 @@ def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, t
 
     progress = job.progress
     stages = [(step, cls, cls(step.config)) for step, cls in run]
-    workers = getattr(job.spec, "workers", 1) or 1
-    parts = _batches(dataclasses.replace(job, progress=None), by_frames, size)
+    workers = worker_count(job.spec, total, size)
+    # the batches are the unit of work now: no stage spreads its own chunks over processes
+    one = dataclasses.replace(job.spec, workers=1) if dataclasses.is_dataclass(job.spec) else job.spec
+    parts = _batches(dataclasses.replace(job, progress=None, spec=one), by_frames, size)
 
     def read():
         t0 = time.perf_counter()
@@ -463,23 +465,22 @@ def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, t
                 o = part.frame_offset
                 part = dataclasses.replace(part, progress=lambda s, d, t, o=o: progress(s, o + d, total))
             fields, stage_log, skipped = _run_batch(part, stages, provided)
-            yield (None if fields is None else dataclasses.replace(part, **fields, progress=None),
+            yield (None if fields is None else dataclasses.replace(part, **fields, progress=None, spec=job.spec),
                    log + stage_log, skipped)
     from concurrent.futures import ProcessPoolExecutor
 
-    one = dataclasses.replace(job.spec, workers=1) if dataclasses.is_dataclass(job.spec) else job.spec
     _FORKED[:] = [(stages, provided)]
     pending: collections.deque = collections.deque()
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                              initializer=single_threaded) as pool:
         try:
-            yield from _in_order(pool, read, pending, workers, one, job.spec, by_frames, progress, total)
+            yield from _in_order(pool, read, pending, workers, job.spec, by_frames, progress, total)
         except BaseException:
             pool.shutdown(cancel_futures=True)  # a batch failed: the ones queued behind it need not run
             raise
 
 
-def _in_order(pool, read, pending, workers, one, spec, by_frames, progress, total):
+def _in_order(pool, read, pending, workers, spec, by_frames, progress, total):
     """Keep ``workers + 1`` batches in the pool, and yield their results in order."""
     done = 0
     while True:
@@ -487,7 +488,6 @@ def _in_order(pool, read, pending, workers, one, spec, by_frames, progress, tota
             part, log = read()
             if part is None:
                 break
-            part = dataclasses.replace(part, spec=one)
             pending.append((part, log, pool.submit(_run_batch, part)))
         if not pending:
             return
@@ -498,6 +498,17 @@ def _in_order(pool, read, pending, workers, one, spec, by_frames, progress, tota
             progress("capture", done, total)
         yield (None if fields is None else dataclasses.replace(part, **fields, spec=spec),
                log + stage_log, skipped)
+
+
+def worker_count(spec, frames: int, per_task: int) -> int:
+    """Processes to spread ``frames`` over in tasks of ``per_task``: ``spec.workers``, or one per
+    core where it is 0; never more than there are tasks."""
+    import os
+
+    workers = getattr(spec, "workers", 1)
+    if workers == 0:
+        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(1, min(workers, -(-frames // per_task)))
 
 
 def single_threaded() -> None:

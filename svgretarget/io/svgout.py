@@ -41,16 +41,6 @@ def _num(v: float, precision: int) -> str:
     return "0" if s in ("-0", "") else s
 
 
-# trailing zeros of fixed-point numbers, a bare ".", and "-0"
-_ZEROS = re.compile(r"(\.\d*?)0+(?=[ ,CMZ]|$)")
-_DOT = re.compile(r"\.(?=[ ,CMZ]|$)")
-_NEGZERO = re.compile(r"(?<![\d.])-0(?=[ ,CMZ]|$)")
-
-
-def _compact(text: str) -> str:
-    return _NEGZERO.sub("0", _DOT.sub("", _ZEROS.sub(r"\1", text)))
-
-
 def path_data(contours, precision: int = 3, closed=()) -> str:
     """Path data, one subpath per contour: a polygon ``(N,)`` as ``M x,y x,y ... Z`` (implicit
     lineto), cubic Béziers ``(S, 4)`` as ``M P0 C P1 P2 P3 ...Z``; no ``Z`` where ``closed`` says
@@ -73,11 +63,12 @@ def path_data(contours, precision: int = 3, closed=()) -> str:
 
 
 def _pairs(z: np.ndarray, precision: int) -> list[str]:
-    # one formatting pass for the whole array, then the zeros trimmed by regex
-    xy = np.column_stack([np.real(z), np.imag(z)]).ravel()
-    fmt = f"%.{precision}f,%.{precision}f "
-    text = _compact((fmt * (xy.size // 2)) % tuple(xy.tolist()))
-    return text.split()
+    """``"x,y"`` of each point, rounded to ``precision`` decimals in their shortest form: no
+    trailing zeros, no ``-0``."""
+    xy = np.round(np.column_stack([np.real(z), np.imag(z)]).ravel(), precision) + 0.0  # -0.0 + 0.0 is 0.0
+    # repr of a rounded float is its shortest decimal; only whole numbers keep a ".0" to drop
+    text = ("%r,%r " * (xy.size // 2)) % tuple(xy.tolist())
+    return text.replace(".0,", ",").replace(".0 ", " ").split()
 
 
 def atomic_write(path: str, text) -> str:

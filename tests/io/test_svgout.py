@@ -98,3 +98,20 @@ def test_writer_matches_svgwrite(labels, styles, frame_labels, size, viewbox, me
     # 4 frames at 12 fps: a duration whose shortest form is the same in both
     assert animation_svg(page, frames, 12.5, 3, interpolate, m) == oracle_animation(page, frames, 12.5, interpolate,
                                                                                      m, times)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.floats(-1e6, 1e6), st.floats(-1e6, 1e6)), min_size=1, max_size=20),
+       st.integers(0, 6))
+def test_coordinates_are_short_and_exact_to_the_precision(points, precision):
+    import re
+
+    from svgretarget.io.svgout import path_data
+
+    z = np.array([complex(x, y) for x, y in points])
+    d = path_data([z], precision)
+    numbers = re.findall(r"[-+0-9.e]+", d)
+    assert len(numbers) == 2 * len(points)
+    for text, v in zip(numbers, np.column_stack([z.real, z.imag]).ravel()):
+        assert abs(float(text) - v) <= 0.5 * 10.0**-precision * (1 + 1e-9) + 1e-9 * abs(v)
+        assert text != "-0" and not re.search(r"\.\d*0$|\.$", text), text
