@@ -148,17 +148,21 @@ def end_to_end(frames=1000, keys=6, workers=(1, 2), runs=5):
                 shutil.rmtree(f"{d}/out", ignore_errors=True)
                 if os.path.exists(f"{d}/anim.svg"):
                     os.unlink(f"{d}/anim.svg")
+            os.sync()  # the file system's work for the run before is not this run's
             t0 = time.perf_counter()
-            subprocess.run(["/usr/bin/time", "-f", "%M", "-o", f"{d}/rss", exe, "run", "-q", "--force",
+            subprocess.run(["/usr/bin/time", "-f", "%M %U %S", "-o", f"{d}/rss", exe, "run", "-q", "--force",
                             "--workers", str(w), f"{d}/job.yaml"], check=True)
             wall = time.perf_counter() - t0
             with open(f"{d}/rss") as fh:
-                return wall, int(fh.read().split()[-1]) / 1024  # MiB, the largest process
+                rss, user, system = fh.read().split()[-3:]
+            # MiB of the largest process; CPU seconds of all of them
+            return wall, int(rss) / 1024, float(user) + float(system)
 
         walls = {}
         for w in workers:
             fresh = [once(w, True) for _ in range(runs)]
-            walls[w] = ([t for t, _ in fresh], max(m for _, m in fresh), once(w, False)[0])
+            walls[w] = ([t for t, _, _ in fresh], max(m for _, m, _ in fresh), once(w, False)[0],
+                        [c for _, _, c in fresh])
         code = ("import time,json;t=time.perf_counter();from svgretarget.config import load_job;"
                 "from svgretarget.pipeline import run;j=run(load_job(%r));"
                 "print(json.dumps([[n,s] for n,s in j.log]))" % f"{d}/job.yaml")
@@ -175,10 +179,11 @@ def end_to_end(frames=1000, keys=6, workers=(1, 2), runs=5):
 def _end_to_end_report(frames, runs):
     walls, log, size = end_to_end(frames, runs=runs)
     print(f"{frames} frames, K = 6, N = 256 ({size / 2**20:.1f} MiB of frames), as a process:")
-    for w, (times, rss, over) in walls.items():
+    for w, (times, rss, over, cpu) in walls.items():
         print(f"--workers {w}: best {min(times):.2f} s, median {sorted(times)[len(times) // 2]:.2f} s of "
-              f"{len(times)} first runs ({', '.join(f'{t:.2f}' for t in times)}); over the outputs of a "
-              f"run before: {over:.2f} s; peak RSS {rss:.0f} MiB (largest process)")
+              f"{len(times)} first runs ({', '.join(f'{t:.2f}' for t in times)}); CPU median "
+              f"{sorted(cpu)[len(cpu) // 2]:.2f} s; over the outputs of a run before: {over:.2f} s; "
+              f"peak RSS {rss:.0f} MiB (largest process)")
     print("stage profile, one worker (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
 
 

@@ -469,10 +469,13 @@ def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, t
                    log + stage_log, skipped)
     from concurrent.futures import ProcessPoolExecutor
 
+    from threadpoolctl import threadpool_limits
+
     _FORKED[:] = [(stages, provided)]
     pending: collections.deque = collections.deque()
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
-                             initializer=single_threaded) as pool:
+    # the cores are the workers' now: this process's BLAS threads would only take them away
+    with threadpool_limits(1), ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
+                                                   initializer=single_threaded) as pool:
         try:
             yield from _in_order(pool, read, pending, workers, job.spec, by_frames, progress, total)
         except BaseException:
