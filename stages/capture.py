@@ -117,6 +117,9 @@ class WeightsConfig:
     growth: float = option(1.0, "the pull grows with frequency as (band's top |frequency|) ** growth: "
                                 "fine bands, where registration and noise errors are largest, "
                                 "stay closer to the coarse weights", min=0.0)
+    shrink: float = option(200.0, "joint form: shrink each band's departure from the coarser band "
+                                  "unless it explains far more than noise would (noise estimated per "
+                                  "frame from the finest band; 0: off)", min=0.0)
     bands: tuple[int, ...] | None = option(None, "upper |frequency| of each band (default 1,2,4,8,...,N/2)")
     solver: Literal["enumerate", "quadprog"] = option("enumerate", "exact vectorised enumeration of "
                                                                   "supports, or quadprog per problem")
@@ -140,7 +143,7 @@ class _Weights:
         c = self.config
         return WeightOptions(method=self.method, max_keys=c.J, nonneg=c.nonneg, regularize=c.regularize,
                              joint=c.joint, iterations=c.iterations, solver=c.solver, band_edges=c.bands,
-                             starts=c.starts, growth=c.growth)
+                             starts=c.starts, growth=c.growth, shrink=c.shrink)
 
     def __call__(self, job: Job) -> Job:
         tasks = [(job.source_desc, chunk, take_rows(job.similarity, slice(i * CHUNK, i * CHUNK + chunk.shape[0])))

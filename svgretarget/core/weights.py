@@ -64,6 +64,7 @@ class WeightOptions:
     starts: int | None = None  # joint form: how many of the best-fitting starts to keep
     coarse: int = 64  # joint multiscale: samples of the low-passed copy the rigid basin is chosen on
     growth: float = 1.0  # the pull toward the coarser band grows as (band's top |w|) ** growth
+    shrink: float = 200.0  # joint form: band departures shrunk by their evidence (see shrink_bands)
 
 
 @dataclass(frozen=True)
@@ -196,6 +197,54 @@ def solve_bands_affine(a: np.ndarray, maps: list) -> np.ndarray:
     for b, (p, q, lam) in enumerate(maps[1:]):
         prior = (a[:, b] + lam * prior) @ p + q
         out[:, b] = prior
+    return out
+
+
+def shrink_bands(w: np.ndarray, a: np.ndarray, g: np.ndarray, energy: np.ndarray, equations: int,
+                 strength: float) -> np.ndarray:
+    """Shrink each band's departure from the band before it by the evidence for it.
+
+    A band's own weights lower its residual by ``gain = d' G_b d`` (``d``: the departure from the
+    coarser band's weights, for the normal equations of that band). Fitting ``K - 1`` free
+    weights to noise alone lowers it by about ``sigma^2 (K - 1)``, with ``sigma^2`` the noise per
+    real equation, estimated per frame from the finest band's residual (that band is pulled hard
+    toward the coarser weights, so what it leaves is mostly noise). The departure is scaled by
+    ``max(0, 1 - strength sigma^2 (K - 1) / gain)`` (a James-Stein-like factor): kept where the
+    band explains far more than noise would, let go toward the coarser band where it does not.
+    The weights still sum to 1 and stay ``>= 0`` if they were.
+
+    Parameters
+    ----------
+    w : ndarray, shape (F, B, K)
+        Band weights; band 0 is left as it is.
+    a : ndarray, shape (F, B, K)
+        The bands' linear terms.
+    g : ndarray, shape (B, K, K)
+        The bands' Gram matrices (shared by the frames).
+    energy : ndarray, shape (F, B)
+        Each band's energy of the frame, ``||y_b||^2``.
+    equations : int
+        Real equations of the finest band (twice its coefficients).
+    strength : float
+        0 leaves the weights as they are.
+    """
+    f, nb, k = w.shape
+    if strength <= 0 or nb < 2:
+        return w
+    top = nb - 1
+    rss = energy[:, top] - 2 * np.einsum("fk,fk->f", a[:, top], w[:, top]) + np.einsum(
+        "fk,kj,fj->f", w[:, top], g[top], w[:, top])
+    sigma2 = np.maximum(rss, 0.0) / max(1, equations - (k - 1))
+    out = w.copy()
+    prior = w[:, 0]
+    for b in range(1, nb):
+        d = w[:, b] - prior
+        gain = np.einsum("fk,kj,fj->f", d, g[b], d)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            keep = np.clip(1.0 - strength * sigma2 * (k - 1) / gain, 0.0, 1.0)
+        keep = np.where(gain > 0, keep, 0.0)
+        out[:, b] = prior + keep[:, None] * d
+        prior = out[:, b]
     return out
 
 
@@ -380,10 +429,17 @@ def fit_weights(
     maps = band_maps(g0, opts, method, growth) if not opts.nonneg and (
         opts.max_keys is None or opts.max_keys >= k) else None
     mix = np.conj(design).T  # blend(kflat, w, flat_idx) as one product (kflat is 0 where idx is -1)
+    # each band's energy of the frame as one product; the finest band's real equations
+    member = (flat_idx[:, None] == np.arange(nb)[None, :]).astype(float)  # (P N, nb)
+    shrink = opts.shrink if nb > 1 and (opts.max_keys is None or opts.max_keys >= k) else 0.0
     for it in range(opts.iterations + 1):
         u = shift(vrr, -m) / s[:, None, None]
         a = (u.reshape(-1, parts * n) @ design).real.reshape(-1, nb, k)
         w = solve_bands_affine(a, maps) if maps else _solve_bands(g, a, opts, method, growth)
+        if shrink:
+            flat = u.reshape(-1, parts * n)
+            energy = (flat.real**2 + flat.imag**2) @ member
+            w = shrink_bands(w, a, g0, energy, int(2 * member[:, -1].sum()), shrink)
         if it == opts.iterations:
             break
         b = (w.reshape(-1, nb * k) @ mix).reshape(-1, parts, n)

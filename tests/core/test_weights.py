@@ -122,3 +122,48 @@ def test_shared_band_maps_equal_the_general_solver(method, seed):
     general = _solve_bands(np.array(np.broadcast_to(g, (f,) + g.shape)), a, opts, method, growth)
     assert np.allclose(fast, general, atol=1e-9)
     assert np.allclose(fast.sum(-1), 1.0)
+
+
+def _noisy_frames(sc, sigma, seed):
+    rng = np.random.default_rng(seed)
+    return [f.outline + sigma * abs(f.scale) * (rng.normal(size=f.outline.size) + 1j * rng.normal(size=f.outline.size))
+            for f in sc.frames]
+
+
+def test_band_shrinkage_helps_on_noise_and_leaves_clean_blends_alone():
+    stages = ("sample", "register", "fourier", "multiscale", "retarget")
+
+    def error(sc, frames, shrink):
+        job = capture_retarget(sc.source_keys, frames, sc.target_keys, stages, {"multiscale": {"shrink": shrink}})
+        return scenario_error(job.result, sc.truths)
+
+    sc = blob_scenario(keys=5, frames=12, seed=2)
+    noisy = _noisy_frames(sc, 0.01, 5)
+    # noise: the fine bands' own weights mostly fit it; shrunk toward the coarser bands they do not
+    assert error(sc, noisy, 200.0).mean() < 0.85 * error(sc, noisy, 0.0).mean()
+    clean = [f.outline for f in sc.frames]
+    # exact blends: the finest band leaves almost nothing, so nothing is shrunk
+    assert abs(error(sc, clean, 200.0).mean() - error(sc, clean, 0.0).mean()) < 1e-3
+
+
+def test_shrink_factor_keeps_strong_bands_and_drops_noise_level_ones():
+    from svgretarget.core.weights import shrink_bands
+
+    rng = np.random.default_rng(0)
+    f, nb, k, eq = 4, 3, 4, 100
+    g = np.stack([np.eye(k) * 50.0] * nb)
+    w = np.tile(np.full(k, 0.25), (f, nb, 1))
+    w[:, 1] += np.array([0.2, -0.2, 0.1, -0.1])  # band 1 departs strongly
+    w[:, 2] = w[:, 1] + 1e-4 * np.array([1.0, -1.0, 0.0, 0.0])  # band 2 barely
+    a = rng.normal(size=(f, nb, k))
+    sigma2 = 1e-4
+    rss_top = sigma2 * (eq - (k - 1))
+    energy = np.zeros((f, nb))
+    energy[:, -1] = rss_top + 2 * np.einsum("fk,fk->f", a[:, -1], w[:, -1]) - np.einsum(
+        "fk,kj,fj->f", w[:, -1], g[-1], w[:, -1])
+    out = shrink_bands(w, a, g, energy, eq, 200.0)
+    gain1 = 50.0 * np.sum((w[0, 1] - w[0, 0]) ** 2)
+    assert np.allclose(out[:, 1] - out[:, 0], (1 - 200 * sigma2 * (k - 1) / gain1) * (w[:, 1] - w[:, 0]))
+    assert np.allclose(out[:, 2], out[:, 1])  # a departure below the noise is let go
+    assert np.allclose(out.sum(-1), 1.0)
+    assert np.array_equal(shrink_bands(w, a, g, energy, eq, 0.0), w)
