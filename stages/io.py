@@ -21,7 +21,8 @@ from svgretarget.io import manifest, motion, svgread
 from svgretarget.io.provenance import capture_digest, output_digest
 from svgretarget.io.svgout import (FrameTemplate, OutPart, animation_pieces, atomic_write, layered_frame,
                                    layered_shell, metadata, with_path_data)
-from svgretarget.pipeline import BATCH, Job, output_steps, settings, split_capture
+from svgretarget.pipeline import (BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, output_steps, settings, split_capture,
+                                  take_rows)
 
 
 @dataclass(frozen=True)
@@ -166,7 +167,7 @@ class _Pending:
 
     def read(self, start: int, stop: int) -> np.ndarray:
         size = int(np.prod(self.shape))
-        self.store.seek(start * size * 16)
+        self.store.seek(start * size * np.dtype(complex).itemsize)
         return np.fromfile(self.store, dtype=complex, count=(stop - start) * size).reshape((-1,) + self.shape)
 
 
@@ -187,8 +188,6 @@ class Write:
         self.config = config
 
     def __call__(self, job: Job) -> Job:
-        from svgretarget.pipeline import KEPT_FOR_SINK, ROW_FIELDS, take_rows
-
         state = self.begin(job)
         for start in range(0, job.result.shape[0], BATCH):
             self.add(state, dataclasses.replace(job, **{n: take_rows(getattr(job, n), slice(start, start + BATCH))

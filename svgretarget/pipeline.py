@@ -9,6 +9,10 @@ A stage is a class with
 
 Stages are found through the entry-point group ``svgretarget.stages`` (the built-in ones too) or
 named ``package.module:Class`` in a job. Each is checked when it is loaded, not when it first runs.
+
+Two optional parts let a long sequence stream: ``streams = True`` says a stage is a map over
+frames (the runner may give it one batch of frames at a time), and ``begin``, ``add`` and
+``finish`` let a writing stage take the batches as they are done (see :func:`run_from`).
 """
 
 from __future__ import annotations
