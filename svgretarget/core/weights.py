@@ -232,14 +232,14 @@ def shrink_bands(w: np.ndarray, a: np.ndarray, g: np.ndarray, energy: np.ndarray
     if strength <= 0 or nb < 2:
         return w
     top = nb - 1
-    rss = energy[:, top] - 2 * np.einsum("fk,fk->f", a[:, top], w[:, top]) + np.einsum(
-        "fk,kj,fj->f", w[:, top], g[top], w[:, top])
+    wt = w[:, top]
+    rss = energy[:, top] - 2 * np.sum(a[:, top] * wt, -1) + np.sum((wt @ g[top]) * wt, -1)
     sigma2 = np.maximum(rss, 0.0) / max(1, equations - (k - 1))
     out = w.copy()
     prior = w[:, 0]
     for b in range(1, nb):
         d = w[:, b] - prior
-        gain = np.einsum("fk,kj,fj->f", d, g[b], d)
+        gain = np.sum((d @ g[b]) * d, -1)
         with np.errstate(divide="ignore", invalid="ignore"):
             keep = np.clip(1.0 - strength * sigma2 * (k - 1) / gain, 0.0, 1.0)
         keep = np.where(gain > 0, keep, 0.0)

@@ -61,7 +61,7 @@ def apply(m: np.ndarray, z: np.ndarray) -> np.ndarray:
         return (m[0, 0] * x + m[0, 1] * y + m[0, 2]) + 1j * (m[1, 0] * x + m[1, 1] * y + m[1, 2])
 
 
-def path_to_polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, bool]]:
+def path_to_polylines(d: str, density: int = 1024) -> list[tuple[np.ndarray, bool]]:
     """Dense polylines of each subpath of SVG path data.
 
     Parameters

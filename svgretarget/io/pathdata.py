@@ -211,7 +211,7 @@ def _fast(ctrl: np.ndarray, closed: bool, density: int) -> list[tuple[np.ndarray
     return [(z, bool(closed))]
 
 
-def polylines(d: str, density: int = 2048) -> list[tuple[np.ndarray, bool]]:
+def polylines(d: str, density: int = 1024) -> list[tuple[np.ndarray, bool]]:
     """Dense polylines of each subpath: ``(points (M,), closed)``; see :func:`parse`.
 
     Curved segments get samples in proportion to their control-polygon length (at least 8).
