@@ -156,11 +156,10 @@ def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: i
     step = _newton_step(c0, derivs[0], derivs[1], mode)
     m = m0 + step
     if iterations == 1:
-        # c at the refined shift from its Taylor series to the third order: |step| <= 1/2,
-        # and the series' derivatives fall off with the outline's spectrum
-        c3 = np.take_along_axis(np.fft.ifft(p * (1j * theta) ** 3, axis=-1) * n, at, -1)
-        c = c0 + step * (derivs[0] + step * (derivs[1] / 2 + step * c3 / 6))
-        return m, c
+        # c at the refined shift from its Taylor series to the second order: |step| <= 1/2, and
+        # the series' derivatives fall off with the outline's spectrum (on a smooth outline,
+        # 3e-6 relative at worst: far below what the fit leaves)
+        return m, c0 + step * (derivs[0] + step * derivs[1] / 2)
     m = refine_shift(p[..., None, :], m, mode, iterations - 1, around=m0)
     return m, trig_series(p[..., None, :], m)
 

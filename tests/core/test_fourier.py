@@ -64,5 +64,5 @@ def test_one_step_candidates_recover_shift_and_scale(m, turn):
     exact, c_exact = shift_candidates(p, 2, mode="abs", iterations=4)
     assert abs(found[0] - m) < 0.005
     assert abs(exact[0] - m) < 1e-6
-    assert abs(c[0] - trig_series(p, found[0])) < 1e-6 * abs(c_exact[0])
+    assert abs(c[0] - trig_series(p, found[0])) < 1e-5 * abs(c_exact[0])  # second order, |step| <= 1/2
     assert abs(abs(c[0]) - abs(c_exact[0])) < 1e-4 * abs(c_exact[0])
