@@ -195,3 +195,80 @@ def test_a_bad_frame_in_a_worker_is_the_same_error(hop):
     with pytest.raises(InputError, match="layer 'frame 01'.*one line"):
         run_from(Job(spec=_job(hop, "out", workers=2)), batch=128)
     assert not (hop / "out").exists()
+
+
+def test_a_third_party_sink_gets_batches_and_a_whole_stage_gets_every_frame(hop):
+    # the streaming protocol as a plugin sees it: a stage without `streams` runs on the joined
+    # job; a sink's begin / add / finish get the batches in order, then the motion of all
+    from dataclasses import dataclass
+
+    from svgretarget.config import StageSpec
+    from svgretarget.pipeline import Job, run_from
+
+    @dataclass(frozen=True)
+    class Cfg:
+        pass
+
+    seen = {"whole": [], "batches": [], "finish": None}
+
+    class Whole:
+        name, Config, requires, provides = "whole", Cfg, ("fit",), ("fit",)
+
+        def __init__(self, config):
+            pass
+
+        def __call__(self, job):
+            seen["whole"].append(job.fit.weights.shape[0])
+            return job
+
+    class Counter:
+        name, Config, requires, provides = "counter", Cfg, ("result_desc", "fit"), ("written",)
+
+        def __init__(self, config):
+            pass
+
+        def __call__(self, job):
+            raise AssertionError("a sink after streaming stages takes batches")
+
+        def begin(self, job):
+            return []
+
+        def add(self, state, batch):
+            state.append(batch.frame_numbers)
+            seen["batches"].append(batch.result_desc.shape[0])
+
+        def finish(self, state, job):
+            seen["finish"] = (sum(state, ()), job.fit.weights.shape[0], job.result_desc)
+            return job
+
+    _many_frames(hop, 12)
+    reg = StageRegistry.installed()
+    entries = {n: reg.get(n) for n in reg.names()}
+    entries.update(whole=Whole, counter=Counter)
+    spec = _job(hop, "out")
+    names = ["load", "sample", "register", "fourier", "multiscale", "whole", "retarget", "counter"]
+    spec = dataclasses.replace(spec, pipeline=tuple(StageSpec(n, Cfg() if n in ("whole", "counter") else
+                                                              next(s.config for s in spec.pipeline if s.use == n))
+                                                    for n in names))
+    job = run_from(Job(spec=spec), StageRegistry(entries), batch=128)
+    assert seen["whole"] == [288]
+    assert seen["batches"] == [128, 128, 32]
+    numbers, rows, result_desc = seen["finish"]
+    assert numbers == tuple(range(1, 289)) and rows == 288 and result_desc is None
+    assert job.frame_numbers == numbers
+
+
+def test_a_long_motion_applied_in_batches_gives_the_bytes_of_the_run(hop):
+    from svgretarget.api import apply
+    from svgretarget.config import OutputSpec
+    from svgretarget.pipeline import Job, run_from
+
+    _many_frames(hop, 12)
+    run_from(Job(spec=_job(hop, "run")), batch=128)
+    out = hop / "applied"
+    apply(str(hop / "run" / "motion.json"), str(hop / "target_keys.svg"),
+          OutputSpec(frames=str(out / "frames"), animation=str(out / "anim.svg"), layered=str(out / "layers.svg")))
+    a, b = _tree(hop / "run"), _tree(out)
+    del a["motion.json"]
+    assert a.keys() == b.keys() and len(a) == 288 + 2
+    assert all(a[k] == b[k] for k in a)
