@@ -92,6 +92,40 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
     return SimilarityFit(scale, translation, m, np.clip(residual, 0.0, None), candidates)
 
 
+def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The similarity of each blend onto its frame by one Newton step on the shift from ``m``:
+    a refit near a converged one, with no search over every shift.
+
+    Parameters
+    ----------
+    frames, blends : complex ndarray, shape (F, N)
+    m : ndarray, shape (F,)
+
+    Returns
+    -------
+    scale : complex ndarray, shape (F,)
+    shift : ndarray, shape (F,)
+    """
+    from .fourier import _newton_step, _phasors, frequencies
+
+    v = np.asarray(frames, dtype=complex)
+    b = np.asarray(blends, dtype=complex)
+    n = v.shape[-1]
+    p = np.conj(v) * b
+    p[:, 0] = 0
+    theta = 2 * np.pi * frequencies(n) / n
+    e = _phasors(m, n)
+    c = np.einsum("fw,fw->f", p, e)
+    c1 = np.einsum("fw,fw->f", p * (1j * theta), e)
+    c2 = np.einsum("fw,fw->f", p * (-(theta**2)), e)
+    step = _newton_step(c, c1, c2, "abs")
+    c = c + step * (c1 + step * c2 / 2)
+    energy = _energy(b)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.conj(c) / energy
+    return scale, m + step
+
+
 def _principal_frame(z: np.ndarray) -> tuple[complex, float, float]:
     """Bounding-box centre, orientation and half-size of a contour in its principal-axis frame."""
     c = z.mean()

@@ -25,7 +25,7 @@ import numpy as np
 
 from .fourier import best_shift, frequencies, shift, truncate
 from .qp import RIDGE, solve_weights
-from .similarity import SimilarityFit, fourier_similarity
+from .similarity import SimilarityFit, fourier_similarity, local_similarity
 
 
 def default_band_edges(n: int) -> tuple[int, ...]:
@@ -444,8 +444,12 @@ def fit_weights(
             break
         b = (w.reshape(-1, nb * k) @ mix).reshape(-1, parts, n)
         if parts == 1:
-            refit = fourier_similarity(vrr[:, 0], b, refine=1)
-            s, m = refit.scale[:, 0], refit.shift
+            if start is not None:  # a refit from a converged fit: the shift only moves locally
+                s, m0 = local_similarity(vrr[:, 0], b[:, 0], m[:, 0])
+                m = m0[:, None]
+            else:
+                refit = fourier_similarity(vrr[:, 0], b, refine=1)
+                s, m = refit.scale[:, 0], refit.shift
         else:
             s, m = _rigid_parts(vrr, b, s, m)
     b = blend(kflat, w, flat_idx).reshape(-1, parts, n)

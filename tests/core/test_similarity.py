@@ -1,5 +1,7 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from svgretarget.core.contour import resample
 from svgretarget.core.fourier import descriptors
@@ -40,3 +42,20 @@ def test_bbox_similarity_recovers_rotation_and_scale(angle):
     fit = bbox_similarity(descriptors(resample(frame, 256))[None], descriptors(resample(KEY, 256))[None])
     assert abs(fit.scale[0, 0] - s) < 0.02
     assert fit.residual[0, 0] < 1e-3
+
+
+@settings(max_examples=30, deadline=None)
+@given(m=st.floats(-40, 40), off=st.floats(-0.45, 0.45), turn=st.floats(-3, 3))
+def test_local_refit_moves_to_the_true_shift_and_scale(m, off, turn):
+    # from a start within half a sample, one Newton step lands on the shift and the scale
+    from svgretarget.core.fourier import descriptors, shift
+    from svgretarget.core.similarity import local_similarity
+    from svgretarget.testing import blob
+
+    a = descriptors(blob([(2, 0.2, 0.3), (3, 0.1, 1.0)], samples=128))
+    s_true = 0.7 * np.exp(1j * turn)
+    frame = s_true * shift(a, m)
+    frame[0] += 3 - 2j  # a translation moves the mean alone
+    s, found = local_similarity(frame[None], a[None], np.array([m + off]))
+    assert abs(found[0] - m) < 0.01
+    assert abs(s[0] / s_true - 1) < 1e-4
