@@ -13,7 +13,7 @@ from svgretarget.config import option
 from svgretarget.core.fourier import contour, descriptors
 from svgretarget.core.similarity import bbox_similarity, fourier_similarity
 from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise_series
-from svgretarget.pipeline import Job, join_rows, single_threaded, take_rows, worker_count
+from svgretarget.pipeline import Job, join_rows, take_rows
 
 
 #: Frames are fitted in chunks of this many: temporaries stay small and in cache, and the
@@ -27,27 +27,17 @@ def chunks(frames: np.ndarray):
 
 
 def map_chunks(job: Job, fn, tasks: list, label: str) -> list:
-    """``[fn(*t) for t in tasks]``, spread over ``job.spec.workers`` processes when more than one.
+    """``[fn(*t) for t in tasks]``, reporting progress chunk by chunk.
 
-    Chunks have a fixed size, so a frame's arithmetic is the same in any process: the same
-    bytes out with any number of workers.
+    Chunks have a fixed size, so a frame's arithmetic does not depend on the job's length or its
+    batches: the same bytes out. (``--workers`` spreads whole batches of frames over processes;
+    see :func:`svgretarget.pipeline.run_from`.)
     """
     total = job.frame_desc.shape[0]
-    workers = worker_count(job.spec, total, CHUNK)
     out = []
-    if workers <= 1 or len(tasks) <= 1:
-        for i, t in enumerate(tasks):
-            out.append(fn(*t))
-            job.tick(label, min((i + 1) * CHUNK, total), total)
-        return out
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=single_threaded) as pool:
-        for i, r in enumerate(pool.map(fn, *zip(*tasks))):
-            out.append(r)
-            job.tick(label, min((i + 1) * CHUNK, total), total)
+    for i, t in enumerate(tasks):
+        out.append(fn(*t))
+        job.tick(label, min((i + 1) * CHUNK, total), total)
     return out
 
 

@@ -21,8 +21,8 @@ from svgretarget.io import manifest, motion, svgread
 from svgretarget.io.provenance import capture_digest, output_digest
 from svgretarget.io.svgout import (FrameTemplate, OutPart, animation_pieces, atomic_write, layered_frame,
                                    layered_shell, metadata, with_path_data)
-from svgretarget.pipeline import (BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, output_steps, settings, split_capture,
-                                  take_rows)
+from svgretarget.pipeline import (BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, output_steps, row_batches, settings,
+                                  split_capture)
 
 
 @dataclass(frozen=True)
@@ -189,9 +189,8 @@ class Write:
 
     def __call__(self, job: Job) -> Job:
         state = self.begin(job)
-        for start in range(0, job.result.shape[0], BATCH):
-            self.add(state, dataclasses.replace(job, **{n: take_rows(getattr(job, n), slice(start, start + BATCH))
-                                                        for n in ROW_FIELDS}))
+        for part in row_batches(job, BATCH):
+            self.add(state, part)
         return self.finish(state, dataclasses.replace(job, **{n: None for n in ROW_FIELDS
                                                               if n not in KEPT_FOR_SINK}))
 

@@ -311,7 +311,8 @@ def run_from(job: Job, registry: StageRegistry | None = None, batch: int | None 
 
 
 def _rows(job: Job) -> int:
-    for name in ROW_FIELDS[:-2]:
+    """Frames (rows) in the job's per-frame arrays, 0 if it has none yet."""
+    for name in ("frame_samples", "frame_desc", "similarity", "fit", "result", "result_desc"):
         v = getattr(job, name)
         if v is not None:
             return (v.weights if name == "fit" else getattr(v, "scale", v)).shape[0]
@@ -368,8 +369,12 @@ def _batches(job: Job, by_frames: bool, size: int):
         if chunk or start == 0:
             yield dataclasses.replace(job, frames=tuple(chunk), frame_offset=start, skipped=(), log=())
         return
-    total = _rows(job)
-    for start in range(0, total, size):
+    yield from row_batches(job, size)
+
+
+def row_batches(job: Job, size: int):
+    """Sub-jobs of ``size`` rows each of the job's per-frame arrays, with ``frame_offset`` set."""
+    for start in range(0, _rows(job), size):
         rows = slice(start, start + size)
         yield dataclasses.replace(job, **{n: take_rows(getattr(job, n), rows) for n in ROW_FIELDS},
                                   frame_offset=start, skipped=(), log=())

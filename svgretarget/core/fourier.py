@@ -192,6 +192,15 @@ def _phasors(m: np.ndarray, n: int) -> np.ndarray:
     return out
 
 
+def series_derivatives(p: np.ndarray, m: np.ndarray):
+    """``c(m)``, ``c'(m)`` and ``c''(m)`` of :func:`trig_series` at real shifts (shapes ``m.shape``)."""
+    n = p.shape[-1]
+    theta = 2 * np.pi * frequencies(n) / n
+    e = _phasors(np.asarray(m, dtype=float), n)
+    return (np.einsum("...w,...w->...", p, e), np.einsum("...w,...w->...", p * (1j * theta), e),
+            np.einsum("...w,...w->...", p * (-(theta**2)), e))
+
+
 def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: int = 3,
                  around: np.ndarray | None = None) -> np.ndarray:
     """Newton's method on ``Re c(m)`` or ``|c(m)|^2`` from ``m0``, staying within one sample of
@@ -202,16 +211,8 @@ def refine_shift(p: np.ndarray, m0: np.ndarray, mode: str = "abs", iterations: i
     p : complex ndarray, shape (..., N)
     m0 : ndarray, shape (...)
     """
-    n = p.shape[-1]
-    theta = 2 * np.pi * frequencies(n) / n
-    p1 = p * (1j * theta)
-    p2 = p * (-(theta**2))
     m = np.asarray(m0, dtype=float).copy()
     lo_hi = np.asarray(m0 if around is None else around, dtype=float)
     for _ in range(iterations):
-        e = _phasors(m, n)
-        c = np.einsum("...w,...w->...", p, e)
-        c1 = np.einsum("...w,...w->...", p1, e)
-        c2 = np.einsum("...w,...w->...", p2, e)
-        m = np.clip(m + _newton_step(c, c1, c2, mode), lo_hi - 1.0, lo_hi + 1.0)
+        m = np.clip(m + _newton_step(*series_derivatives(p, m), mode), lo_hi - 1.0, lo_hi + 1.0)
     return m

@@ -106,18 +106,13 @@ def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray) -> t
     scale : complex ndarray, shape (F,)
     shift : ndarray, shape (F,)
     """
-    from .fourier import _newton_step, _phasors, frequencies
+    from .fourier import _newton_step, series_derivatives
 
     v = np.asarray(frames, dtype=complex)
     b = np.asarray(blends, dtype=complex)
-    n = v.shape[-1]
     p = np.conj(v) * b
     p[:, 0] = 0
-    theta = 2 * np.pi * frequencies(n) / n
-    e = _phasors(m, n)
-    c = np.einsum("fw,fw->f", p, e)
-    c1 = np.einsum("fw,fw->f", p * (1j * theta), e)
-    c2 = np.einsum("fw,fw->f", p * (-(theta**2)), e)
+    c, c1, c2 = series_derivatives(p, m)
     step = _newton_step(c, c1, c2, "abs")
     c = c + step * (c1 + step * c2 / 2)
     energy = _energy(b)
