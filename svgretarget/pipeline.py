@@ -465,24 +465,28 @@ def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, t
         part = next(parts, None)  # reads the batch's frames when they stream from disk
         return part, ([("load", time.perf_counter() - t0)] if by_frames else [])
 
-    if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
-        while True:
-            part, log = read()
-            if part is None:
-                return
-            if progress is not None:
-                o = part.frame_offset
-                part = dataclasses.replace(part, progress=lambda s, d, t, o=o: progress(s, o + d, total))
-            fields, stage_log, skipped = _run_batch(part, stages, provided)
-            yield (None if fields is None else dataclasses.replace(part, **fields, progress=None, spec=job.spec),
-                   log + stage_log, skipped)
-    from concurrent.futures import ProcessPoolExecutor
-
     from threadpoolctl import threadpool_limits
+
+    # one BLAS thread: the capture's matrices are small, and a second thread only spins (the
+    # 1000-frame capture: 0.65 s of wall either way, 0.76 against 1.32 s of CPU); with workers,
+    # the cores are theirs
+    if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        with threadpool_limits(1):
+            while True:
+                part, log = read()
+                if part is None:
+                    return
+                if progress is not None:
+                    o = part.frame_offset
+                    part = dataclasses.replace(part, progress=lambda s, d, t, o=o: progress(s, o + d, total))
+                fields, stage_log, skipped = _run_batch(part, stages, provided)
+                yield (None if fields is None else dataclasses.replace(part, **fields, progress=None,
+                                                                       spec=job.spec),
+                       log + stage_log, skipped)
+    from concurrent.futures import ProcessPoolExecutor
 
     _FORKED[:] = [(stages, provided)]
     pending: collections.deque = collections.deque()
-    # the cores are the workers' now: this process's BLAS threads would only take them away
     with threadpool_limits(1), ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                                                    initializer=single_threaded) as pool:
         try:
