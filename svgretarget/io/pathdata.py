@@ -255,9 +255,13 @@ def polylines(d: str, density: int = 1024) -> list[tuple[np.ndarray, bool]]:
 
 
 def _ctrl_length(seg) -> float:
+    """A segment's length, for its share of the samples: the control polygon of a curve (at least
+    its length), the arc itself for an arc (its chord can be nearly zero for a whole ellipse)."""
     kind, p = seg
-    pts = p[:2] if kind == "A" else p
-    return sum(abs(b - a) for a, b in zip(pts[:-1], pts[1:]))
+    if kind == "A":
+        pts = _arc_points(p[0], p[1], p[2], np.linspace(0.0, 1.0, 17))
+        return float(np.sum(np.abs(np.diff(pts))))
+    return sum(abs(b - a) for a, b in zip(p[:-1], p[1:]))
 
 
 def _as_cubic(seg) -> tuple:

@@ -1,7 +1,7 @@
 """The path-data reader against svgpathtools as an oracle, on random valid path data."""
 
 import numpy as np
-from hypothesis import HealthCheck, given, reject, settings
+from hypothesis import HealthCheck, example, given, reject, settings
 from hypothesis import strategies as st
 
 from svgretarget.core.metrics import chamfer
@@ -54,6 +54,9 @@ def oracle(d):
 
 @settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
 @given(path_data())
+# an arc whose ends are a unit apart but that runs almost a whole ellipse: its samples must follow
+# its length, not its chord
+@example("M0.0,0.0 H0.0 C0.0,0.0 18.0,0.0 0.0,0.0 S0.0,0.0 0.0,0.0 L-12.0,12.0 A6.0,2.0 0 1 0 -12.0,11.0 L11.0,0.0")
 def test_matches_svgpathtools(d):
     ours = polylines(d)
     ref = oracle(d)
