@@ -176,3 +176,32 @@ def solve_weights(
         out = np.clip(out, 0.0, None)
         out /= out.sum(axis=1, keepdims=True)
     return out
+
+
+def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solver: str = "enumerate") -> np.ndarray:
+    """Weights ``w`` (B, K) of the problems ``(g, a)`` with the rows that leave the trust region
+    ``w >= lower`` (``lower <= 0``) solved again under it.
+
+    With ``u = (w - lower) / c`` and ``c = 1 - K lower``, the bound becomes ``u >= 0, sum(u) = 1``
+    and the objective ``1/2 u'Gu - ((a - lower G 1) / c)'u`` (up to a factor and a constant): the
+    simplex problem :func:`solve_weights` solves exactly. Only the rows out of bounds pay for it.
+
+    Parameters
+    ----------
+    g : ndarray, shape (B, K, K) (may be a broadcast view)
+    a : ndarray, shape (B, K)
+    w : ndarray, shape (B, K)
+        Solutions without the bound.
+    lower : float
+    """
+    out = np.asarray(w, dtype=float)
+    bad = np.any(out < lower - 1e-12, axis=1)
+    if not bad.any():
+        return out
+    k = out.shape[1]
+    c = 1.0 - k * lower
+    gb = np.ascontiguousarray(g[bad])
+    u = solve_weights(gb, (a[bad] - lower * gb.sum(-1)) / c, nonneg=True, solver=solver)
+    out = out.copy()
+    out[bad] = c * u + lower
+    return out

@@ -24,8 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .fourier import best_shift, frequencies, shift, truncate
-from .qp import RIDGE, solve_weights
+from .qp import RIDGE, solve_weights, within_bound
 from .similarity import SimilarityFit, fourier_similarity, local_similarity
+from .track import TrackOptions, choose
 
 
 def default_band_edges(n: int) -> tuple[int, ...]:
@@ -65,6 +66,17 @@ class WeightOptions:
     coarse: int = 64  # joint multiscale: samples of the low-passed copy the rigid basin is chosen on
     growth: float = 1.0  # the pull toward the coarser band grows as (band's top |w|) ** growth
     shrink: float = 200.0  # joint form: band departures shrunk by their evidence (see shrink_bands)
+    lower: float | None = -0.5  # trust region: every weight >= lower (None: unbounded); see bound()
+    track: TrackOptions | None = TrackOptions()  # frames are a sequence (None: independent poses)
+
+
+def bound(opts: WeightOptions, k: int) -> float | None:
+    """The trust region's lower bound on each weight, or None where it does not apply: with
+    ``nonneg`` (the solver bounds at 0 itself) and with ``J < K`` (a J-sparse vector and a bound
+    below 0 do not mix: the substitution that solves the bound moves the zeros)."""
+    if opts.nonneg or opts.lower is None or (opts.max_keys is not None and opts.max_keys < k):
+        return None
+    return min(0.0, float(opts.lower))
 
 
 @dataclass(frozen=True)
@@ -136,10 +148,16 @@ def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndar
     f, nb, k, _ = g.shape
     shared = g.strides[0] == 0  # one Gram matrix for every frame (the joint form): keep it so
     kw = dict(max_keys=opts.max_keys, nonneg=opts.nonneg, solver=opts.solver)
+    lower = bound(opts, k)
     if shared and not opts.nonneg and (opts.max_keys is None or opts.max_keys >= k):
-        return solve_bands_affine(a, band_maps(g[0], opts, method, growth))
+        return solve_bands_affine(a, band_maps(g[0], opts, method, growth), lower, opts.solver)
+
+    def solve(gb, ab):
+        w = solve_weights(gb, ab, **kw)
+        return w if lower is None else within_bound(gb, ab, w, lower, opts.solver)
+
     gsum = np.broadcast_to(g[0].sum(0), (f, k, k)) if shared else g.sum(1)
-    single = solve_weights(gsum, a.sum(1), **kw)
+    single = solve(gsum, a.sum(1))
     if method == "single":
         return single[:, None, :]
     out = np.zeros((f, nb, k))
@@ -154,7 +172,7 @@ def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndar
             lam = opts.regularize * grow * np.trace(g[:, b], axis1=1, axis2=2) / k
             gb = g[:, b] + lam[:, None, None] * np.eye(k)
         ab = a[:, b] + lam[:, None] * prior
-        prior = solve_weights(gb, ab, **kw)
+        prior = solve(gb, ab)
         out[:, b] = prior
     return out
 
@@ -162,8 +180,9 @@ def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndar
 def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> list:
     """For one Gram matrix per band shared by all frames and only the constraint ``sum(w) = 1``,
     each band's solution is affine in its linear terms: ``w = a_b @ P + q`` from the inverse of the
-    band's KKT matrix. Returns ``[(P, q, lam)]``: first the all-band (``single``) map, then one per
-    band with its pull ``lam`` toward the band before.
+    band's KKT matrix. Returns ``[(P, q, lam, G)]``: first the all-band (``single``) map, then one
+    per band with its pull ``lam`` toward the band before and its regularised Gram matrix ``G``
+    (for the rows a trust region must solve again).
 
     g (nb, K, K).
     """
@@ -175,7 +194,7 @@ def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> l
         kkt[:k, :k] = gb + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
         kkt[:k, k] = kkt[k, :k] = 1.0
         inv = np.linalg.inv(kkt)
-        return inv[:k, :k].T, inv[:k, k], lam
+        return inv[:k, :k].T, inv[:k, k], lam, gb
 
     maps = [affine(g.sum(0), 0.0)]
     if method == "single":
@@ -186,16 +205,25 @@ def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> l
     return maps
 
 
-def solve_bands_affine(a: np.ndarray, maps: list) -> np.ndarray:
+def solve_bands_affine(a: np.ndarray, maps: list, lower: float | None = None,
+                       solver: str = "enumerate") -> np.ndarray:
     """Weights (F, B, K) from linear terms ``a`` (F, nb, K) and :func:`band_maps`: the same
-    answer as :func:`_solve_bands` for shared, equality-only systems, one product per band."""
-    p, q, _ = maps[0]
-    prior = a.sum(1) @ p + q
+    answer as :func:`_solve_bands` for shared, equality-only systems, one product per band. With
+    ``lower``, the rows that leave the trust region ``w >= lower`` are solved again under it."""
+
+    def solve(lin, p, q, g):
+        w = lin @ p + q
+        if lower is None:
+            return w
+        return within_bound(np.broadcast_to(g, (lin.shape[0],) + g.shape), lin, w, lower, solver)
+
+    p, q, _, g = maps[0]
+    prior = solve(a.sum(1), p, q, g)
     if len(maps) == 1:
         return prior[:, None, :]
     out = np.empty(a.shape)
-    for b, (p, q, lam) in enumerate(maps[1:]):
-        prior = (a[:, b] + lam * prior) @ p + q
+    for b, (p, q, lam, g) in enumerate(maps[1:]):
+        prior = solve(a[:, b] + lam * prior, p, q, g)
         out[:, b] = prior
     return out
 
@@ -398,6 +426,9 @@ def fit_weights(
         start_part_shift = rigid.part_shift / ratio
     else:
         start_part_shift = None
+    # from a chosen basin (a refit, or the basin chosen on the coarse copy) the similarity only
+    # moves locally: a search over every shift could leave the basin the sequence chose
+    local = start is not None or start_part_shift is not None
     if start_part_shift is not None:
         opts = dataclasses.replace(opts, starts=1)
 
@@ -435,7 +466,8 @@ def fit_weights(
     for it in range(opts.iterations + 1):
         u = shift(vrr, -m) / s[:, None, None]
         a = (u.reshape(-1, parts * n) @ design).real.reshape(-1, nb, k)
-        w = solve_bands_affine(a, maps) if maps else _solve_bands(g, a, opts, method, growth)
+        w = solve_bands_affine(a, maps, bound(opts, k), opts.solver) if maps else _solve_bands(
+            g, a, opts, method, growth)
         if shrink:
             flat = u.reshape(-1, parts * n)
             energy = (flat.real**2 + flat.imag**2) @ member
@@ -444,7 +476,7 @@ def fit_weights(
             break
         b = (w.reshape(-1, nb * k) @ mix).reshape(-1, parts, n)
         if parts == 1:
-            if start is not None:  # a refit from a converged fit: the shift only moves locally
+            if local:
                 s, m0 = local_similarity(vrr[:, 0], b[:, 0], m[:, 0])
                 m = m0[:, None]
             else:
@@ -457,10 +489,11 @@ def fit_weights(
     d = vrr - model
     den = np.sum(np.abs(vrr) ** 2, axis=(-1, -2))  # slot 0 holds the relative means: shape too
     err = (np.sum(np.abs(d) ** 2, axis=(-1, -2)) / np.where(den > 0, den, 1.0)).reshape(f, starts)
-    pick = np.argmin(err, axis=1) + starts * rows
-    w, s, m = w[pick], s[pick], m[pick]
     mean_b = blend(s_keys[..., 0], w, np.zeros(parts, dtype=int)).mean(axis=1)
-    t = v[..., 0].mean(axis=1) - s * mean_b
+    t = np.repeat(v[..., 0].mean(axis=1), starts) - s * mean_b
+    # one start per frame: along the sequence (Viterbi, see core.track), or each frame's best
+    pick = choose(err, s.reshape(f, starts), w[:, 0].reshape(f, starts, k), opts.track) + starts * rows
+    w, s, m, t = w[pick], s[pick], m[pick], t[pick]
     return Fit(
         w,
         out_edges,
