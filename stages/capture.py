@@ -12,6 +12,7 @@ import numpy as np
 from svgretarget.config import option
 from svgretarget.core.fourier import contour, descriptors
 from svgretarget.core.similarity import bbox_similarity, fourier_similarity
+from svgretarget.core.track import TrackOptions
 from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise_series
 from svgretarget.pipeline import Job, join_rows, take_rows
 
@@ -48,7 +49,7 @@ class FourierConfig:
 
 
 def _similarity_chunk(frames, keys, candidates):
-    return fourier_similarity(frames, keys, candidates, refine=1)
+    return fourier_similarity(frames, keys, candidates, refine=1, upright=True)
 
 
 class Fourier:
@@ -110,6 +111,14 @@ class WeightsConfig:
     shrink: float = option(200.0, "joint form: shrink each band's departure from the coarser band "
                                   "unless it explains far more than noise would (noise estimated per "
                                   "frame from the finest band; 0: off)", min=0.0)
+    track: bool = option(True, "the frames are a sequence: each frame's rigid basin (key, start point, "
+                               "rotation) is chosen along the whole sequence, so a near-symmetric body "
+                               "does not flip; false: independent poses, each frame on its own")
+    smoothness: float = option(1.0, "weight of the motion's smoothness against each frame's own fit "
+                                    "when tracking", min=0.0)
+    extrapolate: float | None = option(0.5, "trust region: every weight >= -extrapolate, so a wrong pose "
+                                            "cannot be fitted by extrapolating far past the keys "
+                                            "(null: unbounded)", min=0.0)
     bands: tuple[int, ...] | None = option(None, "upper |frequency| of each band (default 1,2,4,8,...,N/2)")
     solver: Literal["enumerate", "quadprog"] = option("enumerate", "exact vectorised enumeration of "
                                                                   "supports, or quadprog per problem")
@@ -133,7 +142,9 @@ class _Weights:
         c = self.config
         return WeightOptions(method=self.method, max_keys=c.J, nonneg=c.nonneg, regularize=c.regularize,
                              joint=c.joint, iterations=c.iterations, solver=c.solver, band_edges=c.bands,
-                             starts=c.starts, growth=c.growth, shrink=c.shrink)
+                             starts=c.starts, growth=c.growth, shrink=c.shrink,
+                             lower=None if c.extrapolate is None else -c.extrapolate,
+                             track=TrackOptions(smoothness=c.smoothness if c.track else 0.0))
 
     def __call__(self, job: Job) -> Job:
         tasks = [(job.source_desc, chunk, take_rows(job.similarity, slice(i * CHUNK, i * CHUNK + chunk.shape[0])))

@@ -166,15 +166,18 @@ def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: i
 
 def _newton_step(c, c1, c2, mode):
     """Newton step on ``|c(m)|^2`` (``"abs"``) or ``Re c(m)`` from its derivatives, at most half a
-    sample, zero where the function is not concave there."""
+    sample, zero where the function is not concave there, or flat: a round outline scores every
+    shift alike, and a step there would only turn it by an arbitrary amount."""
     if mode == "abs":
         g1 = 2 * np.real(np.conj(c) * c1)
         g2 = 2 * (np.abs(c1) ** 2 + np.real(np.conj(c) * c2))
+        flat = 1e-9 * np.abs(c) ** 2
     else:
         g1 = c1.real
         g2 = c2.real
+        flat = 1e-9 * np.abs(c)
     with np.errstate(divide="ignore", invalid="ignore"):
-        step = np.where(g2 < 0, -g1 / g2, 0.0)
+        step = np.where(g2 < -flat, -g1 / g2, 0.0)
     return np.clip(np.nan_to_num(step), -0.5, 0.5)
 
 

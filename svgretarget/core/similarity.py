@@ -48,7 +48,7 @@ def _energy(a: np.ndarray) -> np.ndarray:
 
 
 def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1,
-                       refine: int = 3) -> SimilarityFit:
+                       refine: int = 3, upright: bool = False) -> SimilarityFit:
     """Least-squares similarity of each key onto each frame, over all start-point shifts.
 
     Minimises ``||V - s * shift(S, m) - t||^2`` in the Fourier domain, with no point
@@ -67,6 +67,11 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
         result then has shapes (F, K * candidates), key-major.
     refine : int
         Newton steps below a sample (1 is enough to rank candidates).
+    upright : bool
+        Add one more candidate per key (after the others): the start point that fits best with
+        the rotation held at 0, with its own least-squares scale. Where the outline is round its
+        rotation is not seen by the fit, and this is the candidate that keeps the keys'
+        orientation rather than an arbitrary one.
 
     Returns
     -------
@@ -79,7 +84,12 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
     sc = s_keys.copy()  # (K, N) or (F, K, N): never broadcast to every frame before it must be
     sc[..., 0] = 0
     # c(m) = sum conj(V) S e^{i theta m} = conj(<shift(S, m), V>)
-    m, c = shift_candidates(np.conj(vc)[:, None, :] * sc, candidates, mode="abs", iterations=refine)
+    p = np.conj(vc)[:, None, :] * sc
+    m, c = shift_candidates(p, candidates, mode="abs", iterations=refine)
+    if upright:
+        mu, cu = shift_candidates(p, 1, mode="real", iterations=refine)
+        m, c = np.concatenate([m, mu], -1), np.concatenate([c, cu], -1)
+        candidates += 1
     f = m.shape[0]
     m, c = m.reshape(f, -1), c.reshape(f, -1)
     key_energy = np.broadcast_to(np.repeat(_energy(s_keys), candidates, axis=-1), m.shape)

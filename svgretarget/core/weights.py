@@ -26,7 +26,7 @@ import numpy as np
 from .fourier import best_shift, frequencies, shift, truncate
 from .qp import RIDGE, solve_weights, within_bound
 from .similarity import SimilarityFit, fourier_similarity, local_similarity
-from .track import TrackOptions, choose
+from .track import TrackOptions, choose, unary_costs
 
 
 def default_band_edges(n: int) -> tuple[int, ...]:
@@ -66,6 +66,7 @@ class WeightOptions:
     coarse: int = 64  # joint multiscale: samples of the low-passed copy the rigid basin is chosen on
     growth: float = 1.0  # the pull toward the coarser band grows as (band's top |w|) ** growth
     shrink: float = 200.0  # joint form: band departures shrunk by their evidence (see shrink_bands)
+    floor: float = 1e-3  # a band's pull toward the coarser band is at least relative to this share of all
     lower: float | None = -0.5  # trust region: every weight >= lower (None: unbounded); see bound()
     track: TrackOptions | None = TrackOptions()  # frames are a sequence (None: independent poses)
 
@@ -143,6 +144,21 @@ def _shared_design(x: np.ndarray, bidx: np.ndarray, nb: int):
     return g, design.reshape(x.shape[1], nb * k)
 
 
+def _band_scale(gb: np.ndarray, g: np.ndarray, opts: WeightOptions) -> np.ndarray:
+    """What a band's pull toward the coarser band is measured against: its own energy
+    (``trace(G_b) / K``), but never less than ``floor`` times the energy of all bands. A band in
+    which the keys carry next to nothing cannot tell the weights apart (its fit is rounding and
+    resampling noise), so there the coarser band's weights hold: a frame equal to a key keeps
+    that key's one-hot weights in every band.
+
+    gb (..., K, K); g (..., B, K, K) with the same leading axes.
+    """
+    k = gb.shape[-1]
+    own = np.trace(gb, axis1=-2, axis2=-1) / k
+    total = np.trace(g.sum(-3), axis1=-2, axis2=-1) / k
+    return np.maximum(own, opts.floor * total)
+
+
 def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndarray:
     """Weights (F, B, K) from per-band systems; single collapses the bands into one."""
     f, nb, k, _ = g.shape
@@ -165,11 +181,11 @@ def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndar
     for b in range(nb):
         grow = 1.0 if growth is None else growth[b]
         if shared:
-            lam0 = opts.regularize * grow * np.trace(g[0, b]) / k
+            lam0 = opts.regularize * grow * _band_scale(g[0, b], g[0], opts)
             gb = np.broadcast_to(g[0, b] + lam0 * np.eye(k), (f, k, k))
             lam = np.full(f, lam0)
         else:
-            lam = opts.regularize * grow * np.trace(g[:, b], axis1=1, axis2=2) / k
+            lam = opts.regularize * grow * _band_scale(g[:, b], g, opts)
             gb = g[:, b] + lam[:, None, None] * np.eye(k)
         ab = a[:, b] + lam[:, None] * prior
         prior = solve(gb, ab)
@@ -200,7 +216,7 @@ def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> l
     if method == "single":
         return maps
     for b in range(nb):
-        lam = opts.regularize * (1.0 if growth is None else growth[b]) * np.trace(g[b]) / k
+        lam = opts.regularize * (1.0 if growth is None else growth[b]) * _band_scale(g[b], g, opts)
         maps.append(affine(g[b] + lam * np.eye(k), lam))
     return maps
 
@@ -428,7 +444,7 @@ def fit_weights(
         start_part_shift = None
     # from a chosen basin (a refit, or the basin chosen on the coarse copy) the similarity only
     # moves locally: a search over every shift could leave the basin the sequence chose
-    local = start is not None or start_part_shift is not None
+    local = True
     if start_part_shift is not None:
         opts = dataclasses.replace(opts, starts=1)
 
@@ -446,7 +462,9 @@ def fit_weights(
     # the keys differ a lot); the start whose fit leaves the least error wins.
     n_starts = similarity.scale.shape[1]
     starts = min(n_starts, opts.starts) if opts.starts else n_starts
-    order = np.argsort(similarity.residual, axis=1)[:, :starts]  # (F, S)
+    # the best-fitting starts first; among equal fits (a round outline) the least turned
+    rank = similarity.residual if opts.track is None else unary_costs(similarity.residual, similarity.scale, opts.track)
+    order = np.argsort(rank, axis=1, kind="stable")[:, :starts]  # (F, S)
     s = similarity.scale[rows[:, None], order].ravel()
     m = np.repeat(similarity.shift[rows[:, None], order].ravel()[:, None], parts, 1)
     vrr = np.repeat(vr, starts, axis=0)

@@ -1,0 +1,131 @@
+"""Tracking through a sequence (core.track) and the cases where the answer is known exactly."""
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from svgretarget.api import capture_retarget
+from svgretarget.core.track import TrackOptions, choose, transition_costs, viterbi
+from svgretarget.testing import blob, limbs_outline, redraw, scenario_error
+
+DEG = np.pi / 180
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 5), st.integers(1, 3), st.integers(0, 2**32 - 1))
+def test_viterbi_finds_the_least_cost_path(frames, hyps, seed):
+    rng = np.random.default_rng(seed)
+    unary = rng.uniform(0, 3, (frames, hyps))
+    trans = rng.uniform(0, 3, (max(frames - 1, 0), hyps, hyps))
+
+    def cost(path):
+        return sum(unary[f, h] for f, h in enumerate(path)) + sum(
+            trans[f, path[f], path[f + 1]] for f in range(frames - 1))
+
+    best = min(cost(p) for p in itertools.product(range(hyps), repeat=frames))
+    assert cost(viterbi(unary, trans)) == pytest.approx(best)
+
+
+def test_transition_costs_are_capped_and_see_rotation_not_start():
+    s = np.array([[1.0, np.exp(1j * np.pi)], [np.exp(0.1j), np.exp(1j * (np.pi + 0.1))]])
+    w = np.zeros((2, 2, 3))
+    opts = TrackOptions()
+    t = transition_costs(s, w, opts)
+    assert t[0, 0, 0] == pytest.approx(0.5 * (0.1 / opts.rotation) ** 2)
+    assert t[0, 0, 1] == opts.cap and t[0, 1, 0] == opts.cap  # half a turn: the most a step costs
+    # smoothness 0: every frame on its own
+    err = np.array([[0.2, 0.1], [0.2, 0.1]])
+    assert choose(err, s, w, TrackOptions(smoothness=0)).tolist() == [1, 1]
+    assert choose(err, s, w, None).tolist() == [1, 1]
+
+
+def five_limbed_sequence(frames=40, seed=2, spread=20.0):
+    """A five-limbed body with equal limbs (turned by a fifth of a circle it nearly maps onto
+    itself) moving its limbs between three poses while it turns slowly; the target is a lopsided
+    character driven by the same limb angles. Returns source keys, frames, target keys, truths and
+    true rotations. (Seed 2: the capture before tracking turned 4 of these frames by 70 to 142 deg.)"""
+    rng = np.random.default_rng(seed)
+    poses = [np.arange(5) * 72.0 + rng.uniform(-spread, spread, 5) for _ in range(3)]
+    tgt_len = np.array([1.5, 0.3, 0.9, 0.2, 0.6])
+    tgt_w = np.array([0.3, 0.15, 0.25, 0.12, 0.2])
+
+    def source(a):
+        return limbs_outline(a * DEG, [0.9] * 5, width=0.22)
+
+    def target(a):
+        return limbs_outline(a * DEG, tgt_len, width=tgt_w) * (1 + 0.15j)
+
+    src = [source(p) for p in poses]
+    tgt = [[target(p)] for p in poses]
+    out, truths, rot = [], [], []
+    for i in range(frames):
+        u = i / (frames - 1) * 2  # pose 0 -> 1 -> 2
+        a = min(int(u), 1)
+        f = u - a
+        ang = (1 - f) * poses[a] + f * poses[a + 1]
+        theta = 25 * DEG * np.sin(2 * np.pi * i / frames)
+        s = (1 + 0.2 * np.sin(i / 7)) * np.exp(1j * theta)
+        t = complex(3 * i, 0.5 * i)
+        z = s * source(ang) + t
+        out.append(redraw(z, int(rng.integers(0, z.size)), bool(rng.integers(0, 2))))
+        truths.append([s * target(ang) + t])
+        rot.append(theta)
+    return src, out, tgt, truths, np.array(rot)
+
+
+def test_near_symmetric_body_keeps_its_rotation_along_the_sequence():
+    src, frames, tgt, truths, rot = five_limbed_sequence()
+    job = capture_retarget(src, frames, tgt)
+    off = np.abs(np.angle(job.fit.scale[:, 0] * np.exp(-1j * rot)))
+    assert off.max() < 30 * DEG, np.degrees(off).round(0)
+    err = scenario_error(job.result, truths)
+    assert err.max() < 2.5 * err.mean() + 0.5
+
+
+def test_sequence_of_independent_poses_is_not_forced_smooth():
+    # random rotations frame to frame: tracking must not pull a clear fit into a neighbour's basin
+    from svgretarget.testing import blob_scenario
+
+    sc = blob_scenario(keys=3, frames=16, seed=4)
+    frames = [f.outline for f in sc.frames]
+    tracked = capture_retarget(sc.source_keys, frames, sc.target_keys)
+    alone = capture_retarget(sc.source_keys, frames, sc.target_keys, options={"multiscale": {"track": False}})
+    true_s = np.array([f.scale for f in sc.frames])
+    for job in (tracked, alone):
+        assert np.max(np.abs(job.fit.scale[:, 0] / true_s - 1)) < 0.01
+
+
+def _keys(seed, k=3):
+    rng = np.random.default_rng(seed)
+    base = [(h, rng.uniform(0.03, 0.1), rng.uniform(0, 2 * np.pi)) for h in (2, 3, 5)]
+    return [blob([(h, a + rng.uniform(-0.05, 0.05), p + rng.uniform(-0.6, 0.6)) for h, a, p in base],
+                 aspect=rng.uniform(0.8, 1.2)) for _ in range(k)]
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.integers(0, 2**16), st.integers(0, 2), st.floats(-np.pi, np.pi), st.floats(0.5, 2.0),
+       st.integers(0, 4095), st.booleans())
+def test_a_frame_equal_to_a_key_is_fitted_exactly(seed, which, angle, size, start, reverse):
+    keys = _keys(seed)
+    s = size * np.exp(1j * angle)
+    frame = redraw(s * keys[which] + (3 - 2j), start, reverse)
+    job = capture_retarget(keys, [frame], [[k] for k in keys], options={"multiscale": {"track": False}})
+    fit = job.fit
+    one_hot = np.eye(3)[which]
+    assert np.allclose(fit.weights[0], one_hot, atol=2e-3), fit.weights[0]
+    assert abs(fit.scale[0, 0] / s - 1) < 2e-3
+    assert fit.error[0] < 1e-5
+    assert scenario_error(job.result, [[s * keys[which] + (3 - 2j)]])[0] < 0.05
+
+
+def test_a_round_source_keeps_the_keys_orientation():
+    # a circle cannot show its rotation; the fit must not invent one (the target is not round)
+    circle = blob([], samples=4096)
+    oval = blob([(2, 0.15, 0.0)])
+    tgt = [[blob([(3, 0.2, 0.3)])], [blob([(3, 0.2, 0.3), (2, 0.1, 0.0)])]]
+    frames = [redraw(2 * circle + 5, start) for start in (0, 700, 1900, 3100)]
+    job = capture_retarget([circle, oval], frames, tgt)
+    assert np.all(np.abs(np.angle(job.fit.scale[:, 0])) < 2 * DEG), np.degrees(np.angle(job.fit.scale[:, 0]))
