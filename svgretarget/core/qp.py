@@ -182,9 +182,12 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     """Weights ``w`` (B, K) of the problems ``(g, a)`` with the rows that leave the trust region
     ``w >= lower`` (``lower <= 0``) solved again under it.
 
-    With ``u = (w - lower) / c`` and ``c = 1 - K lower``, the bound becomes ``u >= 0, sum(u) = 1``
-    and the objective ``1/2 u'Gu - ((a - lower G 1) / c)'u`` (up to a factor and a constant): the
-    simplex problem :func:`solve_weights` solves exactly. Only the rows out of bounds pay for it.
+    The rows out of bounds are solved by a primal active-set method, all at once: weights at the
+    bound are held there and the others solved from the KKT system; a free weight that falls
+    below the bound joins the held ones, a held one whose multiplier has the wrong sign is let go.
+    With K small it ends in a few rounds; a row that has not (it would cycle) is solved exactly by
+    the substitution ``u = (w - lower) / c``, ``c = 1 - K lower``, which makes the bound the
+    simplex ``u >= 0, sum(u) = 1`` of :func:`solve_weights`.
 
     Parameters
     ----------
@@ -198,10 +201,37 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     bad = np.any(out < lower - 1e-12, axis=1)
     if not bad.any():
         return out
-    k = out.shape[1]
-    c = 1.0 - k * lower
-    gb = np.ascontiguousarray(g[bad])
-    u = solve_weights(gb, (a[bad] - lower * gb.sum(-1)) / c, nonneg=True, solver=solver)
     out = out.copy()
-    out[bad] = c * u + lower
+    k = out.shape[1]
+    gb = np.ascontiguousarray(g[bad])
+    ab = a[bad]
+    s0 = np.trace(gb, axis1=1, axis2=2) / k
+    gb = gb + (RIDGE * np.where(s0 > 0, s0, 1.0))[:, None, None] * np.eye(k)  # as solve_weights
+    held = out[bad] < lower
+    done = np.zeros(len(ab), dtype=bool)
+    x = out[bad]
+    eye = np.eye(k)
+    for _ in range(2 * k + 2):
+        # KKT of min 1/2 x'Gx - a'x, sum x = 1, x_i = lower for i held (a held row becomes e_i)
+        kkt = np.zeros((len(ab), k + 1, k + 1))
+        kkt[:, :k, :k] = np.where(held[:, :, None], eye, gb)
+        kkt[:, :k, k] = np.where(held, 0.0, 1.0)
+        kkt[:, k, :k] = 1.0
+        rhs = np.concatenate([np.where(held, lower, ab), np.ones((len(ab), 1))], axis=1)
+        sol = np.linalg.solve(kkt, rhs[..., None])[..., 0]
+        x, nu = sol[:, :k], sol[:, k]
+        low = (x < lower - 1e-12) & ~held
+        mult = np.einsum("bij,bj->bi", gb, x) - ab + nu[:, None]  # the bound's multiplier where held
+        release = held & (mult < -1e-12 * (1 + np.abs(ab)))
+        done = ~low.any(1) & ~release.any(1)
+        if done.all():
+            break
+        held = (held | low) & ~np.where(low.any(1, keepdims=True), False, release)
+    x = np.where(held, lower, x)
+    if not done.all():
+        c = 1.0 - k * lower
+        rest = ~done
+        u = solve_weights(gb[rest], (ab[rest] - lower * gb[rest].sum(-1)) / c, nonneg=True, solver=solver, ridge=0.0)
+        x[rest] = c * u + lower
+    out[bad] = x
     return out

@@ -51,3 +51,23 @@ def test_unknown_solver():
     g, a = _problem(0, 3)
     with pytest.raises(ValueError):
         solve_weights(g, a, solver="nope")
+
+
+@pytest.mark.parametrize("k", [2, 3, 4, 6, 8])
+def test_trust_region_active_set_equals_exact_enumeration(k):
+    # w >= lower by the active-set rounds, against the exact simplex solver after substitution
+    from svgretarget.core.qp import within_bound
+
+    rng = np.random.default_rng(k)
+    x = rng.normal(size=(500, k, k + 2))
+    g = np.einsum("bij,bkj->bik", x, x)
+    a = 3 * rng.normal(size=(500, k))
+    free = solve_weights(g, a)
+    lower = -0.3
+    c = 1 - k * lower
+    exact = c * solve_weights(g, (a - lower * g.sum(-1)) / c, nonneg=True) + lower
+    out_of_bounds = np.any(free < lower, axis=1)
+    assert 0.2 < out_of_bounds.mean() < 1.0  # both kinds of row are exercised
+    got = within_bound(g, a, free, lower)
+    assert np.allclose(got, np.where(out_of_bounds[:, None], exact, free), atol=1e-9)
+    assert np.all(got >= lower - 1e-12) and np.allclose(got.sum(1), 1.0)
