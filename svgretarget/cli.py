@@ -222,6 +222,8 @@ def preview(
     import dataclasses
 
     from .config import load_job
+    import numpy as np
+
     from .io import manifest
     from .io.preview import drawing_parts, preview_html
     from .io.svgout import atomic_write
@@ -249,7 +251,8 @@ def preview(
                             [drawing_parts(d) for d in job.source_keys.layers],
                             [drawing_parts(d) for d in job.target_keys.layers],
                             list(job.frame_labels), job.fit.error, spec.output.fps,
-                            f"svgretarget preview: {os.path.basename(job_file)}")
+                            f"svgretarget preview: {os.path.basename(job_file)}",
+                            rotation=np.angle(job.fit.scale[:, 0]))
         atomic_write(path, text)
         manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
         if not quiet:

@@ -58,3 +58,16 @@ def test_preview_play_advances(browser, page_file):
     frame = int(page.evaluate("document.body.dataset.frame"))
     page.close()
     assert frame > 1
+
+
+def test_preview_plots_the_fitted_rotation_per_frame(page_file):
+    # one point per frame, in the plot's own scale: a flip would show as a jump of the line
+    text = page_file.read_text()
+    plot = re.search(r'class="rot">.*?<polyline points="([^"]+)"', text).group(1)
+    pts = [tuple(map(float, p.split(","))) for p in plot.split()]
+    assert [x for x, _ in pts] == list(range(1, 31))
+    title = re.search(r"fitted rotation per frame \((-?\d+) to (-?\d+) deg", text)
+    lo, hi = int(title.group(1)), int(title.group(2))
+    assert lo <= -10 and hi >= 10 and all(10 <= y <= 100 for _, y in pts)
+    # the frog turns a little while it hops: no frame is drawn near the top or bottom of a +-10 deg plot
+    assert (lo, hi) == (-10, 10)

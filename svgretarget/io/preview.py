@@ -24,6 +24,8 @@ h1{font-size:18px;margin:0 0 8px}
 .controls{margin:12px 0;display:flex;gap:12px;align-items:center}
 #slider{width:420px}
 .err polyline{fill:none;stroke:#c0392b;stroke-width:1.5}
+.rot polyline{fill:none;stroke:#2c6fbb;stroke-width:1.5}
+.plots{display:flex;gap:16px;flex-wrap:wrap}
 """
 
 _JS = """
@@ -41,7 +43,8 @@ _JS = """
     });
     cur = i; slider.value = i;
     label.textContent = 'frame ' + i + ' / ' + count + ' (' + names[i-1] + ')';
-    marker.setAttribute('x1', i); marker.setAttribute('x2', i);
+    [marker, document.getElementById('rot-marker')].forEach(function(m){
+      m.setAttribute('x1', i); m.setAttribute('x2', i); });
     document.body.setAttribute('data-frame', i);
   }
   slider.addEventListener('input', function(){ show(parseInt(slider.value, 10)); });
@@ -78,9 +81,27 @@ def drawing_parts(drawing, points: int = 160) -> list[OutPart]:
     return parts
 
 
+def _plot(values: np.ndarray, lo: float, hi: float, css_class: str, marker: str, zero: bool = False) -> str:
+    """A small line plot of one value per frame, scaled to ``[lo, hi]``, with a frame marker."""
+    count = len(values)
+    span = hi - lo if hi > lo else 1.0
+    y = lambda v: 100 - 90 * (v - lo) / span  # noqa: E731
+    pts = " ".join(f"{i + 1},{y(v):.2f}" for i, v in enumerate(values))
+    axis = (f'<line x1="0.5" x2="{count + 0.5}" y1="{y(0.0):.2f}" y2="{y(0.0):.2f}" stroke="#bbb" stroke-width="1" '
+            'vector-effect="non-scaling-stroke"/>') if zero and lo <= 0 <= hi else ""
+    return (f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0.5 0 {count} 100" preserveAspectRatio="none" '
+            f'width="420" height="80" class="{css_class}">{axis}<polyline points="{pts}" '
+            f'vector-effect="non-scaling-stroke"/><line id="{marker}" x1="1" x2="1" y1="0" y2="100" stroke="#555" '
+            f'stroke-width="1" vector-effect="non-scaling-stroke"/></svg>')
+
+
 def preview_html(page: Page, source_frames: list, output_frames: list, source_keys: list, target_keys: list,
-                 labels: list[str], errors: np.ndarray, fps: float, title: str, precision: int = 2) -> str:
-    """The preview page. Frames and keys are lists of :class:`OutPart` lists."""
+                 labels: list[str], errors: np.ndarray, fps: float, title: str, precision: int = 2,
+                 rotation: np.ndarray | None = None) -> str:
+    """The preview page. Frames and keys are lists of :class:`OutPart` lists; ``errors`` and
+    ``rotation`` (radians, the fitted similarity's) have one value per frame. A rotation that
+    jumps where the source turns smoothly is the first thing to look for: the target then lies
+    on its side or stands on its head."""
     count = len(output_frames)
     src = "".join(f'<g id="src-{i + 1}" display="none">{_paths(f, precision)}</g>' for i, f in enumerate(source_frames))
     out = "".join(f'<g id="out-{i + 1}" display="none">{_paths(f, precision)}</g>' for i, f in enumerate(output_frames))
@@ -88,11 +109,10 @@ def preview_html(page: Page, source_frames: list, output_frames: list, source_ke
                    f'{_svg(page, _paths(t, precision))}</div>' for i, (s, t) in enumerate(zip(source_keys, target_keys)))
     e = np.sqrt(np.clip(np.asarray(errors, dtype=float), 0, None)) * 100  # relative RMS, percent
     top = float(e.max()) if e.size and e.max() > 0 else 1.0
-    pts = " ".join(f"{i + 1},{100 - 90 * v / top:.2f}" for i, v in enumerate(e))
-    plot = (f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0.5 0 {count} 100" preserveAspectRatio="none" '
-            f'width="420" height="80" class="err"><polyline points="{pts}" vector-effect="non-scaling-stroke"/>'
-            f'<line id="marker" x1="1" x2="1" y1="0" y2="100" stroke="#555" stroke-width="1" '
-            f'vector-effect="non-scaling-stroke"/></svg>')
+    plot = _plot(e, 0.0, top, "err", "marker")
+    deg = np.degrees(np.unwrap(np.asarray(rotation if rotation is not None else np.zeros(count), dtype=float)))
+    lo, hi = min(float(deg.min(initial=0.0)), -10.0), max(float(deg.max(initial=0.0)), 10.0)
+    rot = _plot(deg, lo, hi, "rot", "rot-marker", zero=True)
     js = _JS % {"count": count, "fps": json.dumps(float(fps)), "labels": json.dumps(list(labels))}
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
@@ -102,6 +122,8 @@ def preview_html(page: Page, source_frames: list, output_frames: list, source_ke
             '<div class="controls"><button id="play" type="button">Play</button>'
             f'<input id="slider" type="range" min="1" max="{count}" value="1" step="1">'
             '<span id="label"></span></div>'
-            f'<div class="panel"><h2>fit error per frame (relative RMS of the descriptors, max {top:.3f} %)</h2>{plot}</div>'
+            f'<div class="plots"><div class="panel"><h2>fit error per frame (relative RMS of the descriptors, '
+            f'max {top:.3f} %)</h2>{plot}</div>'
+            f'<div class="panel"><h2>fitted rotation per frame ({lo:.0f} to {hi:.0f} deg, line at 0)</h2>{rot}</div></div>'
             f'<h2 style="font-size:14px">key poses (source above, target below)</h2><div class="row">{keys}</div>'
             f"<script>{js}</script></body></html>\n")
