@@ -276,14 +276,16 @@ def _corner_weights(v: np.ndarray, dims: int) -> np.ndarray:
     return w
 
 
-def font_case(name, split, src, tgt, seed, frames=FRAMES, turn=False, key_box=(0.0, 1.0), reach=0.45, tags=None):
+def font_case(name, split, src, tgt, seed, frames=FRAMES, turn=False, key_box=(0.0, 1.0), reach=0.45, tags=None,
+              positions=None):
     """A font case. ``src``/``tgt`` are (package, char); both packages must have the same number
     of axes in :data:`FONT_AXES`, or ``tags`` names the axes used (positions are matched in
     normalised axis coordinates).
 
     Keys sit at the corners of ``key_box`` (per axis, normalised; 3 keys at lo, mid, hi for one
     axis); frames follow ``0.5 + reach * sin(...)`` per axis, so with an inner ``key_box`` and a
-    larger ``reach`` the frames leave the keys' box (real extrapolation by the font)."""
+    larger ``reach`` the frames leave the keys' box (real extrapolation by the font).
+    ``positions`` (F, axes), normalised, replaces the path (for tests)."""
     axes_of = lambda p: [t for t in FONT_AXES[p] if tags is None or t in tags]  # noqa: E731
     dims = len(axes_of(src[0]))
     if len(axes_of(tgt[0])) != dims:
@@ -296,6 +298,8 @@ def font_case(name, split, src, tgt, seed, frames=FRAMES, turn=False, key_box=(0
     rng = np.random.default_rng(seed)
     tau = np.linspace(0, 1, frames)[:, None]
     u = 0.5 + reach * np.sin(2 * np.pi * rng.uniform(0.6, 1.4, dims) * tau + rng.uniform(0, 2 * np.pi, dims))
+    if positions is not None:
+        u = np.asarray(positions, dtype=float).reshape(-1, dims)
     # a fixed centre per glyph (the mean of its keys' centroids), so the rotation turns about the glyph
     a_keys = [glyph_outline(*src, k, tags) for k in key_u]
     b_keys = [glyph_outline(*tgt, k, tags) for k in key_u]
@@ -359,9 +363,10 @@ def _character(rng, keys, deformation, harmonics=(2, 3, 4, 5)):
     return out
 
 
-def uneven_case(name, split, seed, keys=3, frames=FRAMES, turn=False, overshoot=0.0, deformation=0.2):
+def uneven_case(name, split, seed, keys=3, frames=FRAMES, turn=False, overshoot=0.0, deformation=0.2,
+                weights=None):
     """Blob keys, each sampled at its own warped parameter; frames and truths the point-by-point
-    blends (in that correspondence) along a smooth weight path."""
+    blends (in that correspondence) along a smooth weight path (or the given ``weights``, (F, K))."""
     rng = np.random.default_rng(seed)
     src_dense = _character(rng, keys, deformation)
     tgt_dense = _character(rng, keys, deformation)
@@ -371,6 +376,8 @@ def uneven_case(name, split, seed, keys=3, frames=FRAMES, turn=False, overshoot=
     src = [resample_at(z, f) for z, f in zip(src_dense, warps)]
     tgt = [resample_at(z, f) for z, f in zip(tgt_dense, warps)]
     w = weight_path(frames, keys, rng, overshoot=overshoot)
+    if weights is not None:
+        w = np.asarray(weights, dtype=float)
     poses = ((sum(wi * k for wi, k in zip(row, src)), sum(wi * k for wi, k in zip(row, tgt))) for row in w)
     note = f"{keys} keys, uneven spacing per key" + (f", weights down to {-overshoot / keys:.2f}" if overshoot else "") \
         + (", full turn" if turn else "")
@@ -393,13 +400,13 @@ def _ellipse(a: float, b: float):
     return lambda t: a * b / np.sqrt((b * np.cos(t)) ** 2 + (a * np.sin(t)) ** 2)
 
 
-def articulated_case(name, split, seed, limbs=5, keys=4, frames=FRAMES, turn=False, spread=18.0):
+def articulated_case(name, split, seed, limbs=5, keys=4, frames=FRAMES, turn=False, spread=18.0, weights=None):
     """A near-symmetric body posed by limb angles (interpolated between key poses, not blended)
     and an asymmetric target driven by the same angles.
 
     ``limbs=5``: five limbs about 72 degrees apart, nearly equal lengths, on a round body;
     ``limbs=2``: two limbs 180 degrees apart on an ellipse. Each key moves each limb by up to
-    ``spread`` degrees."""
+    ``spread`` degrees. ``weights`` (F, K) replaces the smooth path of angle weights."""
     rng = np.random.default_rng(seed)
     if limbs == 5:
         rest = np.radians(90 + 72 * np.arange(5) + rng.uniform(-2, 2, 5))
@@ -424,6 +431,8 @@ def articulated_case(name, split, seed, limbs=5, keys=4, frames=FRAMES, turn=Fal
         return limbs_outline(ang, tgt_len, n=SAMPLES, width=tgt_w, base=tgt_base) * (1 + 0.1j)
 
     w = weight_path(frames, keys, rng)
+    if weights is not None:
+        w = np.asarray(weights, dtype=float)
     poses = ((src_at(a), tgt_at(a)) for a in (w @ np.array(key_angles)))
     note = (f"{limbs} limbs, {keys} key poses, angles interpolated" + (", full turn" if turn else ""))
     return _sequence(name, "articulated", split, note, [src_at(a) for a in key_angles],
