@@ -143,6 +143,7 @@ def _sequence(name, kind, split, note, src_keys, tgt_keys, poses, weights, seed,
 
 # --------------------------------------------------------------------------- fonts
 
+FONT_VERSION = "5.3.0"  # of every @fontsource-variable package: the cases were built on these files
 # package -> (file stems in order of preference; the first present is used)
 FONT_FILES = {
     "roboto-flex": ("roboto-flex-latin-full-normal", "roboto-flex-latin-standard-normal",
@@ -162,13 +163,19 @@ FONT_AXES = {
 
 def fetch_fonts(cache: Path = CACHE) -> bool:
     """``npm install`` the four ``@fontsource-variable`` packages into ``cache`` (once)."""
+    import json
+
     root = cache / "node_modules" / "@fontsource-variable"
     if all((root / p).is_dir() for p in FONT_FILES):
+        for p in FONT_FILES:
+            version = json.loads((root / p / "package.json").read_text()).get("version")
+            if version != FONT_VERSION:
+                warnings.warn(f"bench fonts: {p} {version} in {cache}, the cases were built on {FONT_VERSION}")
         return True
     cache.mkdir(parents=True, exist_ok=True)
     try:
         subprocess.run(["npm", "install", "--no-save", "--no-audit", "--no-fund", "--prefix", str(cache)]
-                       + [f"@fontsource-variable/{p}" for p in FONT_FILES],
+                       + [f"@fontsource-variable/{p}@{FONT_VERSION}" for p in FONT_FILES],
                        check=True, capture_output=True, timeout=300)
     except (OSError, subprocess.SubprocessError) as e:
         warnings.warn(f"bench fonts: npm install failed ({e}); font cases left out")
@@ -339,7 +346,7 @@ def font_cases(frames: int = FRAMES, download: bool = True, want=None) -> list[C
     chosen = [c for c in FONT_CASES if want is None or want(c[0], c[1])]
     if not chosen:
         return []
-    if not all(font_file(p) for p in FONT_FILES) and not (download and fetch_fonts()):
+    if not (download and fetch_fonts()) and not all(font_file(p) for p in FONT_FILES):
         if not download:
             warnings.warn("bench fonts not cached (bench/.cache); font cases left out")
         return []
