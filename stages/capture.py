@@ -100,7 +100,7 @@ class WeightsConfig:
     iterations: int = option(4, "alternations of weights and similarity (joint form)", min=0)
     starts: int = option(4, "joint form: the alternation starts from this many of the best-fitting "
                             "(key, start point) candidates and keeps the best", min=1)
-    reparametrise: int = option(2, "times the frame is resampled along the fitted blend and refitted "
+    reparametrise: int = option(0, "times the frame is resampled along the fitted blend and refitted "
                                    "(joint form)", min=0)
     cutoff: int | None = option(None, "re-parametrisation measures arc length on the frame low-passed to "
                                       "|frequency| <= cutoff (default N/8), so noise does not bend it", min=1)
@@ -116,7 +116,7 @@ class WeightsConfig:
                                "does not flip; false: independent poses, each frame on its own")
     smoothness: float = option(1.0, "weight of the motion's smoothness against each frame's own fit "
                                     "when tracking", min=0.0)
-    extrapolate: float | None = option(0.5, "trust region: every weight >= -extrapolate, so a wrong pose "
+    extrapolate: float | None = option(0.25, "trust region: every weight >= -extrapolate, so a wrong pose "
                                             "cannot be fitted by extrapolating far past the keys "
                                             "(null: unbounded)", min=0.0)
     bands: tuple[int, ...] | None = option(None, "upper |frequency| of each band (default 1,2,4,8,...,N/2)")

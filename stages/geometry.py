@@ -150,7 +150,7 @@ class Sample:
 @dataclass(frozen=True)
 class RegisterConfig:
     reference: int = option(1, "the key (1-based) the others are aligned to", min=1)
-    emphasis: float = option(2.0, "start points are aligned on the coarse shape: frequency w weighs "
+    emphasis: float = option(0.0, "start points are aligned on the coarse shape: frequency w weighs "
                                   "1/|w|**emphasis (0: all alike)", min=0.0)
 
 

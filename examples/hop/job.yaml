@@ -16,7 +16,7 @@ pipeline:
   - register
   - fourier
   - use: multiscale
-    with: {iterations: 4, reparametrise: 2}
+    with: {iterations: 4, reparametrise: 0, extrapolate: 0.25}
   - retarget
   - use: write
     with: {precision: 2}

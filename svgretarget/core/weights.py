@@ -67,7 +67,7 @@ class WeightOptions:
     growth: float = 1.0  # the pull toward the coarser band grows as (band's top |w|) ** growth
     shrink: float = 200.0  # joint form: band departures shrunk by their evidence (see shrink_bands)
     floor: float = 1e-3  # a band's pull toward the coarser band is at least relative to this share of all
-    lower: float | None = -0.5  # trust region: every weight >= lower (None: unbounded); see bound()
+    lower: float | None = -0.25  # trust region: every weight >= lower (None: unbounded); see bound()
     track: TrackOptions | None = TrackOptions()  # frames are a sequence (None: independent poses)
 
 
@@ -341,6 +341,45 @@ def _rigid_parts(v, b, s, m, rounds: int = 3):
     return s, m
 
 
+def distinct_starts(order: np.ndarray, scale: np.ndarray, count: int, apart: float = np.radians(20.0)) -> np.ndarray:
+    """The first ``count`` candidates of each frame in ``order`` whose rotations are at least
+    ``apart`` from those already taken (then the best of the rest, if too few are distinct).
+
+    Several keys' candidates usually sit in one rotation basin; were the starts taken by rank
+    alone, a near-symmetric body could fill every start with its turned basin and leave the
+    right one out, so that no tracking could find it.
+
+    Parameters
+    ----------
+    order : ndarray of int, shape (F, C)
+        Candidates, best first.
+    scale : complex ndarray, shape (F, C)
+        Their complex scales.
+
+    Returns
+    -------
+    ndarray of int, shape (F, min(count, C))
+    """
+    f, c = order.shape
+    count = min(count, c)
+    rows = np.arange(f)
+    turn = np.angle(scale[rows[:, None], order])  # in rank order
+    taken = np.zeros((f, c), dtype=bool)
+    n_taken = np.zeros(f, dtype=int)
+    for j in range(c):
+        near = taken[:, :j] & (np.abs(np.angle(np.exp(1j * (turn[:, :j] - turn[:, j:j + 1])))) < apart)
+        take = (n_taken < count) & ~near.any(1)
+        taken[:, j] = take
+        n_taken += take
+    # too few distinct: fill with the best of the rest, in rank order
+    for j in range(c):
+        take = (n_taken < count) & ~taken[:, j]
+        taken[:, j] |= take
+        n_taken += take
+    pos = np.argsort(~taken, axis=1, kind="stable")[:, :count]  # taken ones, in rank order
+    return np.take_along_axis(order, pos, 1)
+
+
 def fit_weights(
     frames: np.ndarray,
     keys: np.ndarray,
@@ -464,7 +503,7 @@ def fit_weights(
     starts = min(n_starts, opts.starts) if opts.starts else n_starts
     # the best-fitting starts first; among equal fits (a round outline) the least turned
     rank = similarity.residual if opts.track is None else unary_costs(similarity.residual, similarity.scale, opts.track)
-    order = np.argsort(rank, axis=1, kind="stable")[:, :starts]  # (F, S)
+    order = distinct_starts(np.argsort(rank, axis=1, kind="stable"), similarity.scale, starts)  # (F, S)
     s = similarity.scale[rows[:, None], order].ravel()
     m = np.repeat(similarity.shift[rows[:, None], order].ravel()[:, None], parts, 1)
     vrr = np.repeat(vr, starts, axis=0)

@@ -7,6 +7,11 @@ from svgretarget.api import capture_retarget
 from svgretarget.core.weights import WeightOptions, band_index, default_band_edges
 from svgretarget.testing import blob_scenario, redraw, scenario_error
 
+#: Exact blends in arc-length correspondence are the construction re-parametrisation is for (the
+#: default leaves it off: on real interpolations it doubled the error, docs/benchmarks.md); the
+#: tests that ask these cases for their exact answer turn it on.
+BLENDS = {"multiscale": {"reparametrise": 2}}
+
 
 def test_band_edges_cover_every_frequency_once():
     edges = default_band_edges(256)
@@ -23,7 +28,7 @@ def test_capture_recovers_weights_and_similarity(seed, keys):
     sc = blob_scenario(keys=keys, frames=10, seed=seed)
     rng = np.random.default_rng(seed)
     frames = [redraw(f.outline, int(rng.integers(0, 4096)), bool(rng.integers(0, 2))) for f in sc.frames]
-    job = capture_retarget(sc.source_keys, frames, sc.target_keys)
+    job = capture_retarget(sc.source_keys, frames, sc.target_keys, options=BLENDS)
     fit = job.fit
     true_s = np.array([f.scale for f in sc.frames])
     true_w = np.array([f.weights for f in sc.frames])
@@ -72,7 +77,7 @@ def test_multi_part_source_is_captured_as_a_whole(seed):
     rng = np.random.default_rng(seed)
     frames = [[redraw(z, int(rng.integers(0, 4096)), bool(rng.integers(0, 2))) for z in f.outline]
               for f in sc.frames]
-    job = capture_retarget(sc.source_keys, frames, sc.target_keys)
+    job = capture_retarget(sc.source_keys, frames, sc.target_keys, options=BLENDS)
     assert job.fit.part_shift.shape == (8, 3)
     true_w = np.array([f.weights for f in sc.frames])
     assert np.max(np.abs(job.fit.weights[:, 0] - true_w)) < 0.08
@@ -82,7 +87,7 @@ def test_multi_part_source_is_captured_as_a_whole(seed):
 
 def test_more_target_parts_than_source_all_move():
     sc = blob_scenario(keys=3, frames=6, seed=8, parts=4)
-    job = capture_retarget(sc.source_keys, [f.outline for f in sc.frames], sc.target_keys)
+    job = capture_retarget(sc.source_keys, [f.outline for f in sc.frames], sc.target_keys, options=BLENDS)
     assert job.result.shape[1] == 4
     from svgretarget.core.metrics import bbox_diagonal, chamfer
 
@@ -134,7 +139,8 @@ def test_band_shrinkage_helps_on_noise_and_leaves_clean_blends_alone():
     stages = ("sample", "register", "fourier", "multiscale", "retarget")
 
     def error(sc, frames, shrink):
-        job = capture_retarget(sc.source_keys, frames, sc.target_keys, stages, {"multiscale": {"shrink": shrink}})
+        job = capture_retarget(sc.source_keys, frames, sc.target_keys, stages,
+                               {"multiscale": {"shrink": shrink, "reparametrise": 2}})
         return scenario_error(job.result, sc.truths)
 
     sc = blob_scenario(keys=5, frames=12, seed=2)
