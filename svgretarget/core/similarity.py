@@ -90,6 +90,42 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
         mu, cu = shift_candidates(p, 1, mode="real", iterations=refine)
         m, c = np.concatenate([m, mu], -1), np.concatenate([c, cu], -1)
         candidates += 1
+    return _from_scores(v, s_keys, m, c, candidates)
+
+
+def turned_similarity(frames: np.ndarray, keys: np.ndarray, rotation: np.ndarray, refine: int = 1) -> SimilarityFit:
+    """Each key onto each frame with its rotation held at ``rotation``: the start point that
+    fits best so turned, and the least-squares complex scale there (its angle near the given one).
+
+    A start in a rotation basin the frame's own best peaks may leave out, e.g. its neighbour's
+    in a sequence.
+
+    Parameters
+    ----------
+    frames : complex ndarray, shape (F, N)
+    keys : complex ndarray, shape (K, N)
+    rotation : ndarray, shape (F,)
+        Radians.
+
+    Returns
+    -------
+    SimilarityFit
+        Shapes (F, K).
+    """
+    v = np.asarray(frames, dtype=complex)
+    s_keys = np.asarray(keys, dtype=complex)
+    vc = v.copy()
+    vc[:, 0] = 0
+    sc = s_keys.copy()
+    sc[..., 0] = 0
+    # the scale is conj(c) / energy: its angle is theta where e^{i theta} c is real and positive
+    turn = np.exp(1j * np.asarray(rotation, dtype=float))[:, None, None]
+    m, c = shift_candidates(turn * np.conj(vc)[:, None, :] * sc, 1, mode="real", iterations=refine)
+    return _from_scores(v, s_keys, m, c / turn, 1)
+
+
+def _from_scores(v, s_keys, m, c, candidates):
+    """The similarities at shifts ``m`` with scores ``c`` (F, K, C), as a SimilarityFit (F, K C)."""
     f = m.shape[0]
     m, c = m.reshape(f, -1), c.reshape(f, -1)
     key_energy = np.broadcast_to(np.repeat(_energy(s_keys), candidates, axis=-1), m.shape)

@@ -25,7 +25,7 @@ import numpy as np
 
 from .fourier import best_shift, frequencies, shift, truncate
 from .qp import RIDGE, solve_weights, within_bound
-from .similarity import SimilarityFit, fourier_similarity, local_similarity
+from .similarity import SimilarityFit, fourier_similarity, local_similarity, turned_similarity
 from .track import TrackOptions, choose, unary_costs
 
 
@@ -549,17 +549,94 @@ def fit_weights(
     mean_b = blend(s_keys[..., 0], w, np.zeros(parts, dtype=int)).mean(axis=1)
     t = np.repeat(v[..., 0].mean(axis=1), starts) - s * mean_b
     # one start per frame: along the sequence (Viterbi, see core.track), or each frame's best
-    pick = choose(err, s.reshape(f, starts), w[:, 0].reshape(f, starts, k), opts.track) + starts * rows
+    pick = choose(err, s.reshape(f, starts), w[:, 0].reshape(f, starts, k), opts.track)
+    err = err[rows, pick]
+    pick = pick + starts * rows
     w, s, m, t = w[pick], s[pick], m[pick], t[pick]
+    if starts > 1 and opts.track is not None and opts.track.smoothness > 0 and f > 1:
+        w, s, m, t, err = _bridge_jumps(v, s_keys, opts, (w, s, m, t, err))
     return Fit(
         w,
         out_edges,
         np.repeat(s[:, None], k, 1),
         np.repeat(t[:, None], k, 1),
         np.repeat(m[:, :1], k, 1),
-        err[rows, pick - starts * rows],
+        err,
         m,
     )
+
+
+#: A turn between neighbouring frames' chosen hypotheses past which the frames around it also
+#: try the other side's rotation (radians); and the longest run of frames between two such turns
+#: that is tried as a whole (a short excursion into another basin, not a real change of motion).
+JUMP = np.radians(30.0)
+RUN = 12
+#: A chunk whose path turns that much between more than this share of neighbours is not moving
+#: smoothly: its frames are independent poses, and bridging would only cost time.
+MOSTLY = 0.25
+
+
+def _bridging_rotations(theta: np.ndarray, jump: np.ndarray) -> np.ndarray:
+    """The rotation each frame should also try (NaN: none), from the chosen rotations ``theta``
+    (F,) and the turns ``jump`` (F - 1,) between neighbours: a run of at most :data:`RUN` frames
+    between turns tries the rotations its two sides suggest (interpolated between them, or the
+    one side's where it starts or ends the chunk); a longer run, at each end its neighbour's."""
+    f = theta.size
+    want = np.full(f, np.nan)
+    ends = [-1, *np.nonzero(jump)[0].tolist(), f - 1]
+    for a, b in zip(np.array(ends[:-1]) + 1, ends[1:]):  # the run a..b, turns before a and after b
+        left = theta[a - 1] if a > 0 else None
+        right = theta[b + 1] if b < f - 1 else None
+        if b - a + 1 > RUN:
+            if left is not None:
+                want[a] = left
+            if right is not None:
+                want[b] = right
+        elif left is not None and right is not None:
+            u = (np.arange(a, b + 1) - (a - 1)) / (b + 2 - a)
+            want[a:b + 1] = left + u * np.angle(np.exp(1j * (right - left)))
+        elif left is not None or right is not None:
+            want[a:b + 1] = left if left is not None else right
+    return want
+
+
+def _bridge_jumps(v, s_keys, opts: WeightOptions, chosen):
+    """Where the chosen path turns by more than :data:`JUMP` between two frames, the frames around
+    the turn also start from the rotation their neighbours suggest (every key, start point fitted
+    so turned; see :func:`_bridging_rotations`), and the path is chosen again with those fits as
+    one more hypothesis.
+
+    A near-symmetric body has as many rotation basins as symmetries; a frame's own best peaks can
+    leave the right one out, and then no path can keep to it. The neighbours' rotation is the
+    start the sequence itself suggests. ``chosen``: the per-frame arrays (w, s, m, t, err).
+    """
+    w, s, m, t, err = chosen
+    f = v.shape[0]
+    jump = np.abs(np.angle(s[1:] / s[:-1])) > JUMP
+    if not jump.any() or jump.mean() > MOSTLY:
+        return chosen  # no turn to bridge, or not a smooth sequence (independent poses, a fast spin)
+    want = _bridging_rotations(np.angle(s), jump)
+    sub = np.nonzero(~np.isnan(want))[0]
+    if sub.size == 0:
+        return chosen
+    turned = turned_similarity(v[sub, 0], s_keys[:, 0], want[sub])
+    extra = fit_weights(v[sub], s_keys, turned, dataclasses.replace(opts, track=None, starts=None))
+    # the hypotheses again: the one chosen, and the bridging one where there is one
+    e2 = np.stack([err, np.full(f, np.inf)], 1)
+    e2[sub, 1] = extra.error
+    s2 = np.stack([s, s], 1)
+    s2[sub, 1] = extra.scale[:, 0]
+    w2 = np.stack([w[:, 0], w[:, 0]], 1)
+    w2[sub, 1] = extra.weights[:, 0]
+    pick = choose(e2, s2, w2, opts.track)
+    take = sub[pick[sub] == 1]
+    if take.size == 0:
+        return chosen
+    w, s, m, t, err = (x.copy() for x in chosen)
+    pos = np.searchsorted(sub, take)
+    w[take], s[take], m[take] = extra.weights[pos], extra.scale[pos, 0], extra.part_shift[pos]
+    t[take], err[take] = extra.translation[pos, 0], extra.error[pos]
+    return w, s, m, t, err
 
 
 def retarget(target_keys: np.ndarray, fit: Fit) -> np.ndarray:

@@ -129,3 +129,27 @@ def test_a_round_source_keeps_the_keys_orientation():
     frames = [redraw(2 * circle + 5, start) for start in (0, 700, 1900, 3100)]
     job = capture_retarget([circle, oval], frames, tgt)
     assert np.all(np.abs(np.angle(job.fit.scale[:, 0])) < 2 * DEG), np.degrees(np.angle(job.fit.scale[:, 0]))
+
+
+@pytest.mark.parametrize("seed", [2, 3, 4, 5])
+def test_a_basin_missing_from_a_frames_starts_is_bridged_from_its_neighbours(seed):
+    # two starts cannot hold all five basins of a five-limbed body: without the neighbours'
+    # rotation as a start, 4 to 9 of these frames were turned by a fifth of a circle or more
+    src, frames, tgt, _, rot = five_limbed_sequence(seed=seed)
+    job = capture_retarget(src, frames, tgt, options={"multiscale": {"starts": 2}})
+    off = np.abs(np.angle(job.fit.scale[:, 0] * np.exp(-1j * rot)))
+    assert off.max() < 30 * DEG, np.degrees(off).round(0)
+
+
+def test_bridging_rotations_fill_short_runs_and_touch_long_ones():
+    from svgretarget.core.weights import RUN, _bridging_rotations
+
+    theta = np.zeros(40)
+    theta[20:24] = 1.2  # a short excursion: tried as a whole, between its two sides
+    theta[24:] = 0.4  # then a real change, longer than RUN: only the frame at the turn tries
+    jump = np.abs(np.diff(theta)) > 0.5
+    assert 20 > RUN and 16 > RUN
+    want = _bridging_rotations(theta, jump)
+    assert np.isnan(want[:19]).all() and want[19] == pytest.approx(1.2)
+    assert np.allclose(want[20:24], 0.4 * np.arange(1, 5) / 5)  # from 0 (before) to 0.4 (after)
+    assert want[24] == pytest.approx(1.2) and np.isnan(want[25:]).all()
