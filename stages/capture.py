@@ -14,7 +14,7 @@ from svgretarget.core.fourier import contour, descriptors
 from svgretarget.core.similarity import bbox_similarity, fourier_similarity
 from svgretarget.core.track import TrackOptions
 from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise_series
-from svgretarget.pipeline import Job, join_rows, take_rows
+from svgretarget.pipeline import Job, core_rows, drop_context, join_rows, take_rows
 
 
 #: Frames are fitted in chunks of this many: temporaries stay small and in cache, and the
@@ -129,9 +129,32 @@ class NearestConfig:
     pass
 
 
+def tracking_windows(job: Job, context: int):
+    """``(window, core)`` slices for fitting a batch chunk by chunk: each chunk is the batch's
+    own rows of one block of :data:`CHUNK` frames (numbered in the whole sequence), its window
+    those rows and the rows of up to ``context`` frames either side, ``core`` the chunk's place
+    in its window. Blocks and windows are fixed by frame numbers, so a frame is fitted in the
+    same company however the job is batched: the same bytes out."""
+    rows = job.frame_desc.shape[0]
+    numbers = (np.asarray(job.frame_numbers) if len(job.frame_numbers) == rows
+               else job.frame_offset + np.arange(1, rows + 1))
+    own = core_rows(job)
+    block = (numbers - 1) // CHUNK
+    out = []
+    start = own.start
+    while start < own.stop:
+        stop = start + int(np.searchsorted(block[start:own.stop], block[start], side="right"))
+        first, last = block[start] * CHUNK + 1 - context, (block[start] + 1) * CHUNK + context
+        lo, hi = int(np.searchsorted(numbers, first)), int(np.searchsorted(numbers, last, side="right"))
+        out.append((slice(lo, hi), slice(start - lo, stop - lo)))
+        start = stop
+    return out
+
+
 class _Weights:
     method = "multiscale"
     streams = True  # frames are fitted one chunk at a time, each on its own
+    context = 16  # frames either side a chunk's tracking looks at (the runner brings them to a batch)
     requires = ("source_desc", "frame_desc", "similarity")
     provides = ("fit", "frame_desc")
 
@@ -147,15 +170,21 @@ class _Weights:
                              track=TrackOptions(smoothness=c.smoothness if c.track else 0.0))
 
     def __call__(self, job: Job) -> Job:
-        tasks = [(job.source_desc, chunk, take_rows(job.similarity, slice(i * CHUNK, i * CHUNK + chunk.shape[0])))
-                 for i, chunk in enumerate(chunks(job.frame_desc))]
+        tasks = [(job.source_desc, job.frame_desc[window], take_rows(job.similarity, window), core)
+                 for window, core in tracking_windows(job, self.context)]
         results = map_chunks(job, self.fit_chunk, tasks, self.name)
-        return dataclasses.replace(job, fit=join_rows([r[0] for r in results]),
+        # the batch's own rows: the context frames were there for their neighbours' sake
+        own = drop_context(job)
+        return dataclasses.replace(own, fit=join_rows([r[0] for r in results]),
                                    frame_desc=np.concatenate([r[1] for r in results]))
 
-    def fit_chunk(self, keys, frames, similarity):
+    def fit_chunk(self, keys, frames, similarity, core=None):
+        """The motion of the rows ``core`` of ``frames``; the others are context (their
+        neighbours' sake in tracking)."""
         opts = self.options()
-        fit = fit_weights(frames, keys, similarity, opts)
+        fit = fit_weights(frames, keys, similarity, opts, core=core)
+        if core is not None:
+            frames = frames[core]
         rounds = getattr(self.config, "reparametrise", 0) if opts.joint else 0
         for _ in range(rounds):
             model = contour(model_contours(keys, fit))  # (F, P, N)
@@ -187,6 +216,7 @@ class Nearest(_Weights):
     name = "nearest"
     Config = NearestConfig
     method = "nearest"
+    context = 0  # each frame on its own
 
     def options(self) -> WeightOptions:
         return WeightOptions(method="nearest")

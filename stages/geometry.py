@@ -102,6 +102,8 @@ class Sample:
         ref = [ref[main]] + ref[:main] + ref[main + 1:]
         src = np.stack([[resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])] for d in keys])
         samples, numbers, labels, skipped = [], [], [], []
+        before, after = job.context  # frames around the batch's own: read for their neighbours' sake
+        own = range(before, len(job.frames) - after)
         for i, d in enumerate(job.frames):
             try:
                 if d.error:
@@ -113,9 +115,10 @@ class Sample:
             except InputError as exc:
                 if not job.spec.skip_bad_frames:
                     raise
-                skipped.append((d.label, str(exc)))
+                if i in own:  # a context frame is its own batch's to report
+                    skipped.append((d.label, str(exc)))
             job.tick("sample", i + 1, len(job.frames))
-        if not samples:
+        if not any(job.frame_offset + own.start < n <= job.frame_offset + own.stop for n in numbers):
             raise NoUsableFrames(f"{job.spec.source.frames}: no usable frames", tuple(skipped))
         frames = np.array(samples)
         return dataclasses.replace(job, source_samples=src, frame_samples=frames,

@@ -56,6 +56,7 @@ class Job:
     motion_file: str = ""  # the motion file applied, for messages
     skipped: tuple = ()  # (frame label, reason) of frames skipped
     frame_offset: int = 0  # index of frames[0] in the whole sequence (set by the runner for a batch)
+    context: tuple = (0, 0)  # frames of a batch before and after its own, for stages that look at neighbours
     page: Any = None  # Page of the source frames
     source_samples: Any = None  # complex (K, P, N): the closed source outlines in each key
     frame_samples: Any = None  # complex (F, P, N); the register stage replaces them by frame_desc
@@ -355,21 +356,55 @@ def join_rows(values: list):
     return np.concatenate(values)
 
 
-def _batches(job: Job, by_frames: bool, size: int):
-    """Sub-jobs of ``size`` frames (or rows) each, with ``frame_offset`` set."""
-    if by_frames:
-        chunk: list = []
-        start = 0
-        for d in job.frames:
-            chunk.append(d)
-            if len(chunk) == size:
-                yield dataclasses.replace(job, frames=tuple(chunk), frame_offset=start, skipped=(), log=())
-                start += size
-                chunk = []
-        if chunk or start == 0:
-            yield dataclasses.replace(job, frames=tuple(chunk), frame_offset=start, skipped=(), log=())
+def _batches(job: Job, by_frames: bool, size: int, context: int = 0):
+    """Sub-jobs of ``size`` frames (or rows) each, with ``frame_offset`` set; by frames, each
+    also holds up to ``context`` frames of the batches before and after it (``Job.context``
+    says how many), read once: the frames stream through a window."""
+    if not by_frames:
+        yield from row_batches(job, size)
         return
-    yield from row_batches(job, size)
+    import itertools
+
+    context = min(context, size)
+    frames = iter(job.frames)
+    total = len(job.frames)
+    before: list = []
+    ahead = list(itertools.islice(frames, size + context))  # this batch's frames and those after
+    start = 0
+    while True:
+        core, after = ahead[:size], ahead[size:size + context]
+        yield dataclasses.replace(job, frames=tuple(before + core + after), frame_offset=start - len(before),
+                                  context=(len(before), len(after)), skipped=(), log=())
+        if start + size >= total:
+            return
+        before = (before + core)[len(before) + len(core) - context:] if context else []
+        ahead = after + list(itertools.islice(frames, size))
+        start += size
+
+
+def core_rows(job: Job) -> slice:
+    """The rows of a batch's own frames, past the context frames around them (see
+    :func:`_batches`): rows are in frame order, and ``frame_numbers`` says whose they are."""
+    before, after = job.context
+    rows = _rows(job)
+    if not before and not after:
+        return slice(0, rows)
+    numbers = job.frame_numbers if len(job.frame_numbers) == rows else range(job.frame_offset + 1,
+                                                                             job.frame_offset + rows + 1)
+    first, last = job.frame_offset + before + 1, job.frame_offset + len(job.frames) - after
+    lo = sum(1 for n in numbers if n < first)
+    return slice(lo, lo + sum(1 for n in numbers if first <= n <= last))
+
+
+def drop_context(job: Job) -> Job:
+    """The batch without its context frames: its own frames and their rows only."""
+    before, after = job.context
+    if not before and not after:
+        return job
+    rows = core_rows(job)
+    return dataclasses.replace(job, **{n: take_rows(getattr(job, n), rows) for n in ROW_FIELDS},
+                               frames=tuple(job.frames[before:len(job.frames) - after]),
+                               frame_offset=job.frame_offset + before, context=(0, 0))
 
 
 def row_batches(job: Job, size: int):
@@ -394,7 +429,8 @@ def _stream(job: Job, run: list, sink, size: int, wanted: set | None = None) -> 
     state = None
     kept: list[dict] = []  # each batch's rows
     log, skipped, last = job.log, job.skipped, None
-    for part, batch_log, batch_skipped in _processed(job, run, by_frames, size, provided, total):
+    context = max((int(getattr(cls, "context", 0)) for _, cls in run), default=0) if by_frames else 0
+    for part, batch_log, batch_skipped in _processed(job, run, by_frames, size, provided, total, context):
         for n, t in batch_log:
             log = _logged(log, n, t)
         skipped += batch_skipped
@@ -444,10 +480,11 @@ def _run_batch(part: Job, stages: list | None = None, provided: set | None = Non
             log.append((cls.name, time.perf_counter() - t0))
     except NoUsableFrames as exc:
         return None, log, exc.skipped
-    return {n: getattr(part, n) for n in provided}, log, part.skipped
+    part = drop_context(part)  # a stage that looks at neighbours has dropped them already
+    return {n: getattr(part, n) for n in provided | {"frames", "frame_offset", "context"}}, log, part.skipped
 
 
-def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, total: int):
+def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, total: int, context: int = 0):
     """``(batch job or None, stage log, skipped)`` for each batch in order, computed here or, with
     ``spec.workers > 1``, in that many processes while this one reads the next batches."""
     import collections
@@ -458,7 +495,7 @@ def _processed(job: Job, run: list, by_frames: bool, size: int, provided: set, t
     workers = worker_count(job.spec, total, size)
     # the batches are the unit of work now: no stage spreads its own chunks over processes
     one = dataclasses.replace(job.spec, workers=1) if dataclasses.is_dataclass(job.spec) else job.spec
-    parts = _batches(dataclasses.replace(job, progress=None, spec=one), by_frames, size)
+    parts = _batches(dataclasses.replace(job, progress=None, spec=one), by_frames, size, context)
 
     def read():
         t0 = time.perf_counter()
@@ -509,7 +546,7 @@ def _in_order(pool, read, pending, workers, spec, by_frames, progress, total):
             return
         part, log, future = pending.popleft()
         fields, stage_log, skipped = future.result()
-        done += len(part.frames) if by_frames else _rows(part)
+        done += len(part.frames) - sum(part.context) if by_frames else _rows(part)
         if progress is not None:
             progress("capture", done, total)
         yield (None if fields is None else dataclasses.replace(part, **fields, spec=spec),

@@ -272,3 +272,39 @@ def test_a_long_motion_applied_in_batches_gives_the_bytes_of_the_run(hop):
     del a["motion.json"]
     assert a.keys() == b.keys() and len(a) == 288 + 2
     assert all(a[k] == b[k] for k in a)
+
+
+def test_batches_bring_their_neighbours_frames_as_context():
+    # frames stream through a window: each batch holds up to 16 frames either side of its own
+    from svgretarget.pipeline import Job, _batches, drop_context
+
+    job = Job(spec=None, frames=tuple(range(300)))
+    parts = list(_batches(job, True, 128, 16))
+    assert [(p.frame_offset, p.context, p.frames[0], p.frames[-1]) for p in parts] == [
+        (0, (0, 16), 0, 143), (112, (16, 16), 112, 271), (240, (16, 0), 240, 299)]
+    own = [drop_context(p) for p in parts]
+    assert sum((p.frames for p in own), ()) == job.frames
+    assert [p.frame_offset for p in own] == [0, 128, 256] and all(p.context == (0, 0) for p in own)
+    assert [p.frames for p in _batches(job, True, 128, 0)] == [p.frames for p in own]
+
+
+def test_tracking_windows_follow_frame_numbers_not_batches():
+    # the same chunk windows from a whole job and from a batch with context: the same company
+    import numpy as np
+
+    from svgretarget.pipeline import Job
+    from svgretarget.stages.capture import tracking_windows
+
+    numbers = tuple(n for n in range(1, 301) if n not in (5, 140))  # two frames skipped
+    whole = Job(spec=None, frames=tuple(range(300)), frame_numbers=numbers, frame_desc=np.zeros((298, 1, 4)))
+    win = tracking_windows(whole, 16)
+    chunks = [[numbers[i] for i in range(w.start, w.stop)][c] for w, c in win]
+    assert [(c[0], c[-1]) for c in chunks] == [(1, 128), (129, 256), (257, 300)]
+    assert [(numbers[w.start], numbers[w.stop - 1]) for w, _ in win] == [(1, 144), (113, 272), (241, 300)]
+    # the second batch (frames 129-256 and 16 either side) gives its chunk the same window
+    part_numbers = tuple(n for n in numbers if 113 <= n <= 272)
+    part = Job(spec=None, frames=tuple(range(112, 272)), frame_offset=112, context=(16, 16),
+               frame_numbers=part_numbers, frame_desc=np.zeros((len(part_numbers), 1, 4)))
+    (w, c), = tracking_windows(part, 16)
+    assert [part_numbers[i] for i in range(w.start, w.stop)] == [numbers[i] for i in range(win[1][0].start, win[1][0].stop)]
+    assert [part_numbers[i] for i in range(w.start, w.stop)][c] == chunks[1]

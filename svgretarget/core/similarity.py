@@ -34,6 +34,11 @@ class SimilarityFit:
     residual: np.ndarray
     candidates: int = 1  # rival fits per key, key-major: column k * candidates + c
 
+    def take(self, rows: slice) -> "SimilarityFit":
+        """The similarities of some frames (rows)."""
+        return SimilarityFit(self.scale[rows], self.translation[rows], self.shift[rows], self.residual[rows],
+                             self.candidates)
+
     def best_per_key(self) -> "SimilarityFit":
         """The best candidate of each key, shapes (F, K)."""
         if self.candidates == 1:

@@ -108,6 +108,13 @@ class Fit:
     error: np.ndarray = field(default_factory=lambda: np.zeros(0))
     part_shift: np.ndarray | None = None  # (F, P) start shift of each source part (joint form)
 
+    def take(self, rows: slice) -> "Fit":
+        """The fit of some frames (rows)."""
+        return dataclasses.replace(self, weights=self.weights[rows], scale=self.scale[rows],
+                                   translation=self.translation[rows], shift=self.shift[rows],
+                                   error=self.error[rows] if self.error.size else self.error,
+                                   part_shift=None if self.part_shift is None else self.part_shift[rows])
+
 
 def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
     """Per-band normal equations of ``y ~ sum_i w_i x_i`` in real least squares.
@@ -386,6 +393,7 @@ def fit_weights(
     similarity: SimilarityFit | None,
     opts: WeightOptions = WeightOptions(),
     start: Fit | None = None,
+    core: slice | None = None,
 ) -> Fit:
     """Capture the motion of frames as similarities and key weights.
 
@@ -402,6 +410,9 @@ def fit_weights(
     start : Fit, optional
         Joint form: start the alternation from this fit's similarity and part shifts alone
         (``similarity`` is then not used), e.g. to refit after re-parametrising the frames.
+    core : slice, optional
+        The frames to fit and return; the others (a sequence's neighbours) only help choose the
+        rigid basins along the sequence (see :mod:`svgretarget.core.track`). Default: all.
 
     Returns
     -------
@@ -432,6 +443,10 @@ def fit_weights(
     bidx_fit = bidx if method == "multiscale" else np.where(bidx >= 0, 0, -1)
     out_edges = edges if nb > 1 else (n // 2,)
     growth = np.asarray(edges, dtype=float) ** opts.growth
+    if core is not None and (method == "nearest" or not opts.joint or start is not None):
+        # each frame on its own here: the others have nothing to say
+        v, similarity, core = v[core], None if similarity is None else similarity.take(core), None
+        f = v.shape[0]
     rows = np.arange(f)
 
     if method == "nearest" or not opts.joint:
@@ -476,6 +491,10 @@ def fit_weights(
         rigid = fit_weights(truncate(v, small), truncate(s_keys, small), coarse_sim,
                             dataclasses.replace(opts, method="single", iterations=min(opts.iterations, 3),
                                                 band_edges=None))
+        if core is not None:  # the basins are chosen along the whole window; only the core goes on
+            rigid, v, core = rigid.take(core), v[core], None
+            f = v.shape[0]
+            rows = np.arange(f)
         similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.part_shift[:, :1].repeat(k, 1) / ratio,
                                    np.zeros((f, k)))
         start_part_shift = rigid.part_shift / ratio
@@ -555,6 +574,8 @@ def fit_weights(
     w, s, m, t = w[pick], s[pick], m[pick], t[pick]
     if starts > 1 and opts.track is not None and opts.track.smoothness > 0 and f > 1:
         w, s, m, t, err = _bridge_jumps(v, s_keys, opts, (w, s, m, t, err))
+    if core is not None:
+        w, s, m, t, err = (x[core] for x in (w, s, m, t, err))
     return Fit(
         w,
         out_edges,
