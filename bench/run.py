@@ -4,10 +4,14 @@
     python bench/run.py --quick    # fewer frames
     python bench/run.py --end-to-end [--frames 20000 --runs 1]   # the job as a process alone
 
-Prints a markdown table: mean and max symmetric chamfer error as % of the true target's
-bounding-box diagonal, capture speed (frames per second of sample .. retarget, in process), and
-peak traced memory; then the end-to-end timing of a 1000-frame job as a process, with a profile
-per stage. Cases are built in code with fixed seeds (svgretarget.testing and below).
+Prints a markdown table: mean, 90th percentile and max symmetric chamfer error as % of the true
+target's bounding-box diagonal, the frames above twice the median, the flips (fitted rotation more
+than 30 deg from the truth), capture speed (frames per second of sample .. retarget, in process),
+and peak traced memory; then the end-to-end timing of a 1000-frame job as a process, with a
+profile per stage. Cases are built in code with fixed seeds (svgretarget.testing and below); their
+frames are independent poses (a random similarity each), the construction the method assumes.
+bench/tracking.py has the sequences it did not shape (real fonts, uneven correspondence,
+near-symmetric bodies).
 """
 
 from __future__ import annotations
@@ -23,9 +27,10 @@ import tracemalloc
 
 import numpy as np
 
+from metrics import fitted_rotation, sequence_metrics  # noqa: E402  (bench/metrics.py)
 from svgretarget.api import capture_retarget
 from svgretarget.core.contour import resample
-from svgretarget.testing import (Scenario, bezier_path_data, blob_scenario, layered_svg, limbs_outline,
+from svgretarget.testing import (Frame, Scenario, bezier_path_data, blob_scenario, layered_svg, limbs_outline,
                                  make_frame, redraw, scenario_error)
 
 METHODS = {
@@ -33,9 +38,9 @@ METHODS = {
     "single": dict(stages=("sample", "register", "fourier", "single", "retarget")),
     "paper (bbox, per key)": dict(stages=("sample", "register", "bbox", "multiscale", "retarget"),
                                   options={"multiscale": {"joint": False}}),
-    "multiscale, joint": dict(stages=("sample", "register", "fourier", "multiscale", "retarget"),
-                              options={"multiscale": {"reparametrise": 0}}),
-    "default (joint + reparametrise)": dict(stages=("sample", "register", "fourier", "multiscale", "retarget")),
+    "joint + reparametrise": dict(stages=("sample", "register", "fourier", "multiscale", "retarget"),
+                                  options={"multiscale": {"reparametrise": 2}, "register": {"emphasis": 2}}),
+    "default (joint, tracked)": dict(stages=("sample", "register", "fourier", "multiscale", "retarget")),
 }
 
 
@@ -55,7 +60,7 @@ def articulated(frames, seed, noise=0.0):
         z = s * limbs_outline(ang, src_len) + tr
         if noise:
             z = z + noise * abs(s) * (rng.normal(size=z.shape) + 1j * rng.normal(size=z.shape))
-        out.append(make_frame([z], [1.0], 1, 0))
+        out.append(Frame(w, complex(s), tr, z))  # the similarity it was drawn with: the true rotation
         truths.append([s * limbs_outline(ang, tgt_len, width=0.25) * (1 + 0.2j) + tr])
     return Scenario(src, tgt, out, truths)
 
@@ -82,7 +87,7 @@ def noisy(scenario, sigma, seed):
     frames = []
     for f in scenario.frames:
         z = f.outline + sigma * abs(f.scale) * (rng.normal(size=f.outline.shape) + 1j * rng.normal(size=f.outline.shape))
-        frames.append(make_frame([z], [1.0], 1, 0))
+        frames.append(Frame(f.weights, f.scale, f.translation, z))
     return Scenario(scenario.source_keys, scenario.target_keys, frames, scenario.truths)
 
 
@@ -203,17 +208,20 @@ def main() -> None:
           f"numpy {np.__version__}")
     print(f"frames per case: {frames}; frames redrawn from random start points, directions and "
           "sample counts\n")
-    print("| case | method | mean error % | max error % | capture fps | peak MiB |")
-    print("|---|---|---:|---:|---:|---:|")
+    print("| case | method | mean % | p90 % | max % | > 2x median | flips | capture fps | peak MiB |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, sc in cases(frames).items():
         frames_in = redrawn(sc, 7)
+        true_rot = np.angle([f.scale for f in sc.frames])
         for method in METHODS:
-            err, fps, peak, _ = measure(sc, frames_in, method)
-            print(f"| {name} | {method} | {err.mean():.3f} | {err.max():.3f} | {fps:.0f} | {peak:.0f} |")
+            err, fps, peak, job = measure(sc, frames_in, method)
+            m = sequence_metrics(err, fitted_rotation(job, "blend"), true_rot)
+            print(f"| {name} | {method} | {m.mean:.3f} | {m.p90:.3f} | {m.max:.3f} | {m.above_2x_median} | "
+                  f"{m.flips} | {fps:.0f} | {peak:.0f} |")
     # invariance: the same frames drawn twice differently
     sc = blob_scenario(keys=3, frames=frames, seed=9)
-    a = measure(sc, redrawn(sc, 1), "default (joint + reparametrise)")[3].result
-    b = measure(sc, redrawn(sc, 2), "default (joint + reparametrise)")[3].result
+    a = measure(sc, redrawn(sc, 1), "default (joint, tracked)")[3].result
+    b = measure(sc, redrawn(sc, 2), "default (joint, tracked)")[3].result
     inv = scenario_error(a, [list(r) for r in b])
     print(f"\nredrawing invariance (blobs, 3 keys): mean {inv.mean():.4f} %, max {inv.max():.4f} % of the diagonal")
     print()

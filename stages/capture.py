@@ -102,8 +102,12 @@ class WeightsConfig:
                             "(key, start point) candidates and keeps the best", min=1)
     reparametrise: int = option(0, "times the frame is resampled along the fitted blend and refitted "
                                    "(joint form)", min=0)
-    cutoff: int | None = option(None, "re-parametrisation measures arc length on the frame low-passed to "
-                                      "|frequency| <= cutoff (default N/8), so noise does not bend it", min=1)
+    respace: bool = option(True, "frames are resampled evenly along their own outline low-passed to "
+                                 "|frequency| <= cutoff before the fit, so that noise on the outline "
+                                 "does not bend their spacing")
+    cutoff: int | None = option(None, "re-parametrisation and respacing measure arc length on the frame "
+                                      "low-passed to |frequency| <= cutoff (default N/4), so noise does not "
+                                      "bend it", min=1)
     regularize: float = option(0.05, "pull of each band toward the coarser band's weights", min=0.0)
     growth: float = option(1.0, "the pull grows with frequency as (band's top |frequency|) ** growth: "
                                 "fine bands, where registration and noise errors are largest, "
@@ -182,6 +186,9 @@ class _Weights:
         """The motion of the rows ``core`` of ``frames``; the others are context (their
         neighbours' sake in tracking)."""
         opts = self.options()
+        if getattr(self.config, "respace", False):
+            frames = np.stack([descriptors(reparametrise_series(frames[:, p], None, self.config.cutoff))
+                               for p in range(frames.shape[1])], axis=1)
         fit = fit_weights(frames, keys, similarity, opts, core=core)
         if core is not None:
             frames = frames[core]

@@ -720,20 +720,23 @@ def model_contours(keys: np.ndarray, fit: Fit) -> np.ndarray:
     return model
 
 
-def reparametrise_series(frames: np.ndarray, model: np.ndarray, cutoff: int | None = None,
+def reparametrise_series(frames: np.ndarray, model: np.ndarray | None, cutoff: int | None = None,
                          oversample: int = 4) -> np.ndarray:
-    """Resample frames, given as descriptors, with the arc-length spacing of their fitted model.
+    """Resample frames, given as descriptors, with the arc-length spacing of their fitted model
+    (``model=None``: evenly, by the arc length of the frame's own low-passed outline).
 
     Like :func:`reparametrise`, but arc length is measured on the frame's series low-passed to
-    ``|w| <= cutoff`` (default ``N/8``), so that noise on the outline does not bend the new
+    ``|w| <= cutoff`` (default ``N/4``), so that noise on the outline does not bend the new
     spacing, and the new samples are taken from the full series.
 
     Parameters
     ----------
     frames : complex ndarray, shape (F, N)
         Frame descriptors (from samples equally spaced in arc length).
-    model : complex ndarray, shape (F, N)
-        Fitted model contours in frame coordinates and parametrisation.
+    model : complex ndarray, shape (F, N), or None
+        Fitted model contours in frame coordinates and parametrisation. None: the new samples
+        are evenly spaced along the low-passed outline, so that noise, which lengthens an
+        outline where it wiggles, does not bend the spacing.
 
     Returns
     -------
@@ -744,13 +747,14 @@ def reparametrise_series(frames: np.ndarray, model: np.ndarray, cutoff: int | No
     from .fourier import contour, frequencies
 
     f, n = frames.shape
-    cutoff = n // 8 if cutoff is None else cutoff
+    cutoff = n // 4 if cutoff is None else cutoff
     low = np.where(np.abs(frequencies(n)) <= cutoff, frames, 0)
     m = n * oversample
     both = contour(np.concatenate([low, frames]), m)  # (2F, M): one inverse FFT for the two
     frac_low = arc_fraction(both[:f])  # smooth arc fraction at u = j / M
     dense = both[f:]
-    target = arc_fraction(model)  # where the model's samples fall, (F, N)
+    # where the model's samples fall, (F, N); or evenly along the smooth outline
+    target = arc_fraction(model) if model is not None else np.broadcast_to(np.arange(n) / n, (f, n))
     # one np.interp for all frames: row i is moved to [2i, 2i + 1], so the rows cannot mix
     offset = 2.0 * np.arange(f)[:, None]
     frac = np.concatenate([frac_low, np.ones((f, 1))], axis=1) + offset

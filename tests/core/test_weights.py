@@ -136,11 +136,13 @@ def _noisy_frames(sc, sigma, seed):
 
 
 def test_band_shrinkage_helps_on_noise_and_leaves_clean_blends_alone():
+    # the setting the band-evidence step was measured in (respacing, now the default, removes
+    # most of the noise it fights: docs/method.md)
     stages = ("sample", "register", "fourier", "multiscale", "retarget")
 
     def error(sc, frames, shrink):
         job = capture_retarget(sc.source_keys, frames, sc.target_keys, stages,
-                               {"multiscale": {"shrink": shrink, "reparametrise": 2}})
+                               {"multiscale": {"shrink": shrink, "reparametrise": 2, "cutoff": 32, "respace": False}})
         return scenario_error(job.result, sc.truths)
 
     sc = blob_scenario(keys=5, frames=12, seed=2)
