@@ -38,3 +38,23 @@ def test_example_files_are_regenerated_identically(tmp_path, root, name, monkeyp
     for f in ("source_keys.svg", "source_frames.svg", "target_keys.svg"):
         with open(os.path.join(root, "examples", name, f)) as fh:
             assert (tmp_path / f).read_text() == fh.read(), f
+
+
+def test_jumper_never_stands_on_its_head(tmp_path, root):
+    # the jumper's frames are drawn upright (its make_example.py turns nothing); before tracking,
+    # 8 of its 36 frames were fitted turned by 99 to 180 degrees, and the target drawn so
+    import json
+
+    import numpy as np
+
+    from svgretarget.cli import app
+
+    dst = tmp_path / "jumper"
+    shutil.copytree(os.path.join(root, "examples", "jumper"), dst, ignore=shutil.ignore_patterns("out"))
+    res = CliRunner().invoke(app, ["capture", str(dst / "job.yaml"), "-o", str(dst / "m.json")])
+    assert res.exit_code == 0, res.output
+    frames = json.loads((dst / "m.json").read_text())["frames"]
+    turn = np.degrees(np.angle([complex(*f["scale"]) for f in frames]))
+    assert len(turn) == 36 and np.abs(turn).max() < 30, turn.round(0)
+    weights = np.array([f["weights"][0] for f in frames])
+    assert weights.min() >= -0.25 - 1e-9  # the trust region: no pose fitted by wild extrapolation
