@@ -1,21 +1,35 @@
-"""Reading SVG drawings: layers, groups, transforms, ``<use>``, basic shapes and styles.
+"""Reading SVG drawings: layers, groups, transforms, ``<use>``, viewports, basic shapes and styles.
 
-Geometry comes out in the root element's user space (every element transform applied; the
-viewBox, which only maps user space to the viewport, is kept aside and copied to outputs).
-XML is parsed with defusedxml, which refuses entity declarations and external entities.
+Geometry comes out in the root element's user space (every element transform applied, the
+root's own ``transform`` too; the root's viewBox, which only maps user space to the viewport, is
+kept aside and copied to outputs). Styles cascade as in CSS: presentation attributes, then
+``<style>`` rules (see :mod:`.css`), then the ``style`` attribute, ``!important`` over all;
+inherited from the root ``<svg>`` down. Lengths take CSS units and percentages (see
+:mod:`.units`). XML is parsed with defusedxml, plain or gzip-compressed (see :mod:`.xmlsafe`).
+
+Text, images, clip paths, masks, markers and filters are left out, and so is a ``<use>`` of a
+missing element; each drawing records what it left out (see :mod:`.leftout`).
 """
 
 from __future__ import annotations
 
 import glob as globmod
+import math
 import os
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import InputError
+from . import leftout
 from .geometry import apply, number, parse_transform, path_to_polylines, shape_to_d
+from .units import AXIS, is_plain, length
+from .xmlsafe import iterparse as _iterparse_file
+from .xmlsafe import local as _local
+from .xmlsafe import parse_svg as _parse_xml
+from .xmlsafe import read_bytes as _read
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 XLINK_NS = "http://www.w3.org/1999/xlink"
@@ -23,10 +37,25 @@ XLINK_NS = "http://www.w3.org/1999/xlink"
 #: Presentation properties kept on parts; all but ``opacity`` inherit (SVG 1.1 appendix N).
 STYLE_PROPS = ("fill", "fill-opacity", "fill-rule", "stroke", "stroke-width", "stroke-opacity",
                "stroke-linecap", "stroke-linejoin", "opacity")
-_NOT_INHERITED = {"opacity", "display"}
+_MARKERS = ("marker-start", "marker-mid", "marker-end")
+#: Every property the reader follows: those kept, and those that decide what is drawn or left out.
+_TRACKED = STYLE_PROPS + ("display", "visibility", "clip-path", "mask", "filter", "marker") + _MARKERS
+_TRACKED_SET = frozenset(_TRACKED)
+_NOT_INHERITED = {"opacity", "display", "clip-path", "mask", "filter"}
 _SKIP = {"defs", "clipPath", "mask", "symbol", "marker", "pattern", "metadata", "title", "desc",
-         "style", "script", "linearGradient", "radialGradient", "filter", "text", "image"}
+         "style", "script", "linearGradient", "radialGradient", "filter", "foreignObject", "font",
+         "font-face", "cursor", "view"}
+#: Elements left out whole, by kind (``flowRoot`` is Inkscape's flowed text, regions included).
+_LEFT_OUT = {"text": "text", "flowRoot": "text", "image": "image"}
 _SHAPES = {"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"}
+_MARKABLE = {"path", "line", "polyline", "polygon"}
+#: The children a ``<switch>`` chooses from (SVG 1.1 section 5.8.2).
+_SWITCHABLE = _SHAPES | {"g", "use", "svg", "switch", "a", "text", "image", "foreignObject", "flowRoot"}
+#: Languages a ``systemLanguage`` test passes for (fixed, so the same file always reads the same).
+LANGUAGES = ("en",)
+_IMPORTANT = re.compile(r"\s*!\s*important\s*$", re.IGNORECASE)
+_URL = re.compile(r"url\(\s*['\"]?\s*([^'\")]*?)\s*['\"]?\s*\)")
+_HIDDEN = ("hidden", "collapse")
 
 
 @dataclass(frozen=True)
@@ -39,7 +68,8 @@ class Part:
         ``inkscape:label``, else ``id``, else ``part-<n>`` (1-based document order).
     contours : tuple of complex ndarray, each shape (M,)
     closed : tuple of bool
-    style : tuple of (property, value) pairs, resolved with inheritance
+    style : tuple of (property, value) pairs, resolved with inheritance; ``stroke-width`` in root
+        user units (scaled by the element's transforms)
     """
 
     label: str
@@ -50,12 +80,16 @@ class Part:
 
 @dataclass(frozen=True)
 class Drawing:
-    """One key pose or one frame: its label and parts in document (z) order."""
+    """One key pose or one frame: its label and parts in document (z) order.
+
+    ``left_out`` lists what was not read, as ``(kind, "#id" or "")`` (see :mod:`.leftout`).
+    """
 
     label: str
     parts: tuple
     source: str = ""
     error: str | None = None  # why the drawing could not be read (tolerant reading only)
+    left_out: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -72,6 +106,7 @@ class Document:
     path: str
     page: Page
     layers: tuple = field(default_factory=tuple)
+    left_out: tuple = ()  # of every layer (see leftout.merge)
 
 
 def _opacity(text) -> float:
@@ -79,139 +114,381 @@ def _opacity(text) -> float:
     return min(max(v, 0.0), 1.0) if np.isfinite(v) else 1.0
 
 
-def _local(tag: str) -> str:
-    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
+def _translate(x: float, y: float) -> np.ndarray:
+    return np.array([[1, 0, x], [0, 1, y], [0, 0, 1.0]])
 
 
-def _parse_style(el) -> dict[str, str]:
-    props = {}
-    for name in STYLE_PROPS + ("display", "visibility"):
-        v = el.get(name)
-        if v is not None:
-            props[name] = v.strip()
-    for decl in (el.get("style") or "").split(";"):
-        if ":" in decl:
-            k, v = decl.split(":", 1)
-            k = k.strip()
-            if k in STYLE_PROPS or k in ("display", "visibility"):
-                props[k] = v.strip()
-    return props
-
-
-def _read(path: str, limit: int = -1) -> bytes:
-    """The file's bytes (the first ``limit`` of them), with the errors a user can act on."""
+def viewbox(text) -> tuple | None:
+    """``(x, y, width, height)`` of a ``viewBox``, or ``None`` when it is missing or draws nothing."""
+    if not text:
+        return None
     try:
-        with open(path, "rb") as fh:
-            data = fh.read(limit)
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise InputError(f"{path}: is a folder, expected an SVG file") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
-    if not data.strip():
-        raise InputError(f"{path}: the file is empty")
-    return data
+        vals = [float(v) for v in text.replace(",", " ").split()]
+    except ValueError:
+        return None
+    if len(vals) != 4 or not all(map(math.isfinite, vals)) or vals[2] <= 0 or vals[3] <= 0:
+        return None
+    return tuple(vals)
 
 
-def _xml_error(path: str, exc: Exception) -> InputError:
-    """The one-line error for an XML parser's exception."""
-    from defusedxml import DefusedXmlException
+def viewbox_matrix(vb: tuple, aspect: str | None, width: float, height: float) -> np.ndarray:
+    """The matrix taking a viewBox onto a ``width`` x ``height`` viewport at the origin, with
+    ``preserveAspectRatio`` (SVG 1.1 section 7.8).
 
-    if isinstance(exc, DefusedXmlException):
-        return InputError(f"{path}: refused unsafe XML ({type(exc).__name__}): entities are not allowed")
-    line, col = getattr(exc, "position", (0, 0))
-    return InputError(f"{path}:{line}:{col}: malformed XML: {getattr(exc, 'msg', exc)}")
+    Examples
+    --------
+    >>> viewbox_matrix((0, 0, 10, 10), None, 200, 100)[:2].tolist()  # meet, centred in x
+    [[10.0, 0.0, 50.0], [0.0, 10.0, 0.0]]
+    """
+    vx, vy, vw, vh = vb
+    sx, sy = width / vw, height / vh
+    words = (aspect or "").split()
+    if words and words[0] == "defer":
+        words = words[1:]
+    align = words[0] if words else "xMidYMid"
+    if align != "none":
+        s = max(sx, sy) if len(words) > 1 and words[1] == "slice" else min(sx, sy)
+        sx = sy = s
+    tx, ty = -vx * sx, -vy * sy
+    if align != "none":
+        free_x, free_y = width - vw * sx, height - vh * sy
+        tx += free_x / 2 if "xMid" in align else free_x if "xMax" in align else 0.0
+        ty += free_y / 2 if "YMid" in align else free_y if "YMax" in align else 0.0
+    return np.array([[sx, 0, tx], [0, sy, ty], [0, 0, 1.0]])
 
 
-def _parse_xml(path: str):
-    import defusedxml.ElementTree as ET
-    from defusedxml import DefusedXmlException
+def _inherit(style: dict, props: dict) -> dict:
+    """The style an element's children inherit: the parent's inherited properties, the element's
+    own over them (``inherit`` takes the parent's), and the product of the opacities."""
+    merged = {k: v for k, v in style.items() if k not in _NOT_INHERITED}
+    op = _opacity(style.get("opacity")) * _opacity(props.get("opacity"))
+    for k, v in props.items():
+        if v == "inherit":
+            if k in style:
+                merged[k] = style[k]
+            else:
+                merged.pop(k, None)
+        else:
+            merged[k] = v
+    if op != 1:
+        merged["opacity"] = repr(op)
+    else:
+        merged.pop("opacity", None)
+    return merged
 
-    data = _read(path)
-    try:
-        root = ET.fromstring(data, forbid_dtd=False, forbid_entities=True, forbid_external=True)
-    except (DefusedXmlException, ET.ParseError) as exc:
-        raise _xml_error(path, exc) from None
-    if _local(root.tag) != "svg":
-        raise InputError(f"{path}: not an SVG file (root element is <{_local(root.tag)}>)")
-    return root
+
+def _fmt(v: float) -> str:
+    return f"{v:.6g}"
+
+
+def _scale(m: np.ndarray) -> float:
+    """How much a transform scales lengths: sqrt(|det|) of its linear part (1 within 1e-9)."""
+    s = math.sqrt(abs(m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]))
+    return 1.0 if abs(s - 1.0) < 1e-9 else s
 
 
 class _Reader:
-    def __init__(self, path: str, root, include_hidden: bool, ids: dict | None = None):
+    """Walks one document's tree into parts, recording what it leaves out.
+
+    ``ids`` maps ids to elements for ``<use>``; ``missing``, when set, is raised instead of
+    skipping a ``<use>`` of an element not (yet) seen; ``css`` maps elements to the declarations of
+    the style sheet that select them (see :class:`.css.Stylesheet`).
+    """
+
+    def __init__(self, path: str, root, include_hidden: bool, ids: dict | None = None, styles=None):
         self.path = path
         self.root = root
         self.include_hidden = include_hidden
-        self.ids = {el.get("id"): el for el in root.iter() if el.get("id")} if ids is None else ids
-        self.missing = None  # raised instead of an error for a <use> of an unseen element
+        if ids is None:
+            ids, found = {}, []
+            for el in root.iter():
+                i = el.get("id")
+                if i:
+                    ids[i] = el
+                if el.tag == "{http://www.w3.org/2000/svg}style" or el.tag == "style":
+                    found.append(el)
+            if found and styles is None:
+                from .css import style_texts
+
+                styles = [t for el in found for t in style_texts(el)]
+        self.ids = ids
+        self.missing = None  # raised instead of skipping a <use> of an unseen element
+        self.sheet = None
+        if styles:
+            from .css import Stylesheet
+
+            self.sheet = Stylesheet(styles) or None
+        self.css: dict = {}
+        self.match_css()
+        self.left: list = []
+        self._seen: set = set()
+        self._context = None
+
+    def match_css(self) -> None:
+        """Match the style sheet against the tree as it is now (streaming reads call it per layer)."""
+        if self.sheet is not None:
+            self.css = self.sheet.match(self.root)
 
     def label(self, el, default: str) -> str:
         return el.get(f"{{{INKSCAPE_NS}}}label") or el.get("id") or default
 
-    def hidden(self, props: dict) -> bool:
-        return props.get("display") == "none" or props.get("visibility") in ("hidden", "collapse")
+    # -- the cascade ------------------------------------------------------------------------------
 
-    def collect(self, el, matrix, style, where: str, out: list, depth: int = 0) -> None:
-        """Append the parts under ``el`` (its own transform not yet applied) in document order."""
+    def declared(self, el) -> dict:
+        """The element's own property values: presentation attributes, then style sheet rules,
+        then its ``style`` attribute; ``!important`` declarations over all of them."""
+        get = el.get
+        props = {}
+        for name in _TRACKED:
+            v = get(name)
+            if v is not None:
+                props[name] = v.strip()
+        important = {}
+        for name, value, imp in self.css.get(el, ()):
+            if name in _TRACKED_SET:
+                (important if imp else props)[name] = value
+        for decl in (get("style") or "").split(";"):
+            if ":" in decl:
+                k, v = decl.split(":", 1)
+                k = k.strip()
+                if k in _TRACKED_SET:
+                    v = v.strip()
+                    hit = _IMPORTANT.search(v)
+                    if hit:
+                        important[k] = v[: hit.start()].rstrip()
+                    else:
+                        props[k] = v
+        if important:
+            props.update(important)
+        if "marker" in props:  # the shorthand: longhands given too win
+            v = props.pop("marker")
+            for k in _MARKERS:
+                props.setdefault(k, v)
+        return props
+
+    def context(self):
+        """``(matrix, style, viewport)`` under the root ``<svg>``: its transform (SVG 2), the
+        style its children inherit, and the size percentages are of."""
+        if self._context is None:
+            root = self.root
+            props = self.declared(root)
+            props.pop("display", None)
+            try:
+                m = parse_transform(root.get("transform"))
+            except ValueError as exc:
+                raise InputError(f"{self.path}: root <svg>: {exc}") from None
+            vb = viewbox(root.get("viewBox"))
+            if vb:
+                vp = (vb[2], vb[3])
+            else:
+                w, h = length(root.get("width"), 0.0), length(root.get("height"), 0.0)
+                vp = (w if w > 0 else 100.0, h if h > 0 else 100.0)
+            self._root_props = props
+            self._context = (m, _inherit({}, props), vp)
+        return self._context
+
+    # -- what is left out -------------------------------------------------------------------------
+
+    def start(self) -> None:
+        """Begin a new drawing's record of what was left out (with the root's own effects)."""
+        self.left, self._seen = [], set()
+        self.context()
+        self.effects(self._root_props)
+
+    def leave(self, kind: str, el=None, name: str = "") -> None:
+        if el is not None:
+            eid = el.get("id")
+            key, name = ((kind, "#" + eid), "#" + eid) if eid else ((kind, id(el)), "")
+        else:
+            key = (kind, name)
+        if key not in self._seen:
+            self._seen.add(key)
+            self.left.append((kind, name))
+
+    def refer(self, kind: str, value) -> None:
+        if value and value != "none":
+            hit = _URL.search(value)
+            self.leave(kind, name=(("#" + hit.group(1).lstrip("#")) if hit and hit.group(1) else value))
+
+    def effects(self, props: dict) -> None:
+        for kind in ("clip-path", "mask", "filter"):
+            self.refer(kind, props.get(kind))
+
+    # -- the tree ---------------------------------------------------------------------------------
+
+    def passes(self, el) -> bool:
+        """Conditional processing (SVG 1.1 section 5.8): no extension is supported, every
+        feature is (as in SVG 2), and the languages are :data:`LANGUAGES`."""
+        get = el.get
+        ext = get("requiredExtensions")
+        if ext is not None:
+            return False
+        feat = get("requiredFeatures")
+        if feat is not None and not feat.strip():
+            return False
+        lang = get("systemLanguage")
+        if lang is not None:
+            tags = [t.strip().lower() for t in lang.split(",")]
+            return any(t == u or t.startswith(u + "-") for t in tags for u in LANGUAGES)
+        return True
+
+    def collect(self, el, matrix, style, where: str, out: list, depth: int = 0, vp=None,
+                size=None) -> None:
+        """Append the parts under ``el`` (its own transform not yet applied) in document order.
+
+        ``vp`` is the nearest viewport's size; ``size`` the width and height a ``<use>`` gives
+        the ``<svg>`` it refers to.
+        """
         if depth > 64:
             raise InputError(f"{self.path}: {where}: elements nested too deep (a <use> cycle?)")
         tag = _local(el.tag)
-        if tag in _SKIP:
+        if tag in _SKIP or not self.passes(el):
             return
-        props = _parse_style(el)
-        if self.hidden(props) and not (self.include_hidden and depth == 0):
+        props = self.declared(el)
+        if self.include_hidden and depth == 0:  # a hidden layer is still a pose
+            props.pop("display", None)
+            props.pop("visibility", None)
+        elif props.get("display") == "none":
             return
+        if vp is None:
+            vp = self.context()[2]
         try:
             m = matrix @ parse_transform(el.get("transform"))
         except ValueError as exc:
             raise InputError(f"{self.path}: {where}: {exc}") from None
-        merged = {k: v for k, v in style.items() if k not in _NOT_INHERITED}
-        op = _opacity(style.get("opacity")) * _opacity(props.get("opacity"))
-        merged.update(props)
-        if op != 1:
-            merged["opacity"] = repr(op)
-        else:
-            merged.pop("opacity", None)
-        if tag == "use":
-            ref = el.get(f"{{{XLINK_NS}}}href") or el.get("href") or ""
-            target = self.ids.get(ref.lstrip("#"))
-            if target is None:
-                if self.missing is not None:
-                    raise self.missing()
-                raise InputError(f"{self.path}: {where}: <use> points to missing element {ref!r}")
-            x = number(el.get("x"), 0.0)
-            y = number(el.get("y"), 0.0)
-            m = m @ np.array([[1, 0, x], [0, 1, y], [0, 0, 1.0]])
-            sub = target
-            if _local(target.tag) == "symbol":
-                for child in target:
-                    self.collect(child, m, merged, where, out, depth + 1)
-                return
-            self.collect(sub, m, merged, where, out, depth + 1)
+        merged = _inherit(style, props)
+        if tag in _LEFT_OUT:
+            if merged.get("visibility") not in _HIDDEN:
+                self.leave(_LEFT_OUT[tag], el)
             return
+        self.effects(props)
         if tag in _SHAPES:
-            d = el.get("d") if tag == "path" else shape_to_d(tag, el.get)
-            if not d:
-                return
-            label = self.label(el, f"part-{len(out) + 1}")
-            try:
-                polylines = path_to_polylines(d)
-            except InputError as exc:
-                raise InputError(f"{self.path}: {where}, part {label!r}: {exc}") from None
-            contours, closed = [], []
-            for z, is_closed in polylines:
-                z = apply(m, z)
-                if not np.all(np.isfinite(z)):
-                    raise InputError(f"{self.path}: {where}, part {label!r}: NaN or infinite coordinates")
-                contours.append(z)
-                closed.append(is_closed and tag not in ("line", "polyline"))
-            if contours:
-                style_items = tuple((k, merged[k]) for k in STYLE_PROPS if k in merged)
-                out.append(Part(label, tuple(contours), tuple(closed), style_items))
+            self.shape(el, tag, m, merged, where, out, vp)
+        elif tag == "use":
+            self.use(el, m, merged, where, out, depth, vp)
+        elif tag == "svg":
+            self.viewport(el, m, merged, where, out, depth, vp, size)
+        elif tag == "switch":
+            for child in el:
+                if _local(child.tag) in _SWITCHABLE and self.passes(child):
+                    self.collect(child, m, merged, where, out, depth + 1, vp)
+                    break
+        else:
+            for child in el:
+                self.collect(child, m, merged, where, out, depth + 1, vp)
+
+    def use(self, el, m, style, where, out, depth, vp) -> None:
+        """``<use>`` (SVG 1.1 section 5.6): the element referred to, moved by x and y; a
+        ``<symbol>`` or ``<svg>`` gets the use's width and height as its viewport."""
+        ref = el.get(f"{{{XLINK_NS}}}href") or el.get("href") or ""
+        target = self.ids.get(ref.strip().lstrip("#")) if ref.strip().startswith("#") else None
+        if target is None:
+            if self.missing is not None:
+                raise self.missing()
+            uid = el.get("id")
+            self.leave("use", name=(f"#{uid} to " if uid else "to ") + (ref.strip() or "nothing"))
             return
+        m = m @ _translate(length(el.get("x"), 0.0, vp, "x"), length(el.get("y"), 0.0, vp, "y"))
+        kind = _local(target.tag)
+        if kind == "symbol":
+            self.symbol(target, el, m, style, where, out, depth, vp)
+        elif kind == "svg":
+            self.collect(target, m, style, where, out, depth + 1, vp, size=(el.get("width"), el.get("height")))
+        else:
+            self.collect(target, m, style, where, out, depth + 1, vp)
+
+    def symbol(self, sym, use, m, style, where, out, depth, vp) -> None:
+        """A ``<symbol>`` drawn by a ``<use>``: its viewBox fitted to the use's width and height
+        (100% of the viewport when missing)."""
+        if not self.passes(sym):
+            return
+        props = self.declared(sym)
+        props.pop("display", None)
+        merged = _inherit(style, props)
+        self.effects(props)
+        vb = viewbox(sym.get("viewBox"))
+        w = length(use.get("width") or "100%", 0.0, vp, "x")
+        h = length(use.get("height") or "100%", 0.0, vp, "y")
+        if vb:
+            if w <= 0 or h <= 0:
+                return
+            m = m @ viewbox_matrix(vb, sym.get("preserveAspectRatio"), w, h)
+            vp = (vb[2], vb[3])
+        elif w > 0 and h > 0:
+            vp = (w, h)
+        for child in sym:
+            self.collect(child, m, merged, where, out, depth + 1, vp)
+
+    def viewport(self, el, m, style, where, out, depth, vp, size=None) -> None:
+        """A nested ``<svg>`` (SVG 1.1 section 7.9): a new viewport at x, y of width by height,
+        with its viewBox fitted into it. Its clipping to the viewport is not applied."""
+        w_text, h_text = size if size is not None else (None, None)
+        w = length(w_text or el.get("width") or "100%", 0.0, vp, "x")
+        h = length(h_text or el.get("height") or "100%", 0.0, vp, "y")
+        if w <= 0 or h <= 0:
+            return
+        m = m @ _translate(length(el.get("x"), 0.0, vp, "x"), length(el.get("y"), 0.0, vp, "y"))
+        vb = viewbox(el.get("viewBox"))
+        if vb:
+            m = m @ viewbox_matrix(vb, el.get("preserveAspectRatio"), w, h)
+            vp = (vb[2], vb[3])
+        else:
+            vp = (w, h)
         for child in el:
-            self.collect(child, m, merged, where, out, depth + 1)
+            self.collect(child, m, style, where, out, depth + 1, vp)
+
+    def shape(self, el, tag, m, style, where, out, vp) -> None:
+        """A path or basic shape, as one part (nothing when it is invisible or draws nothing)."""
+        if style.get("visibility") in _HIDDEN:
+            return
+        if tag == "path":
+            d = el.get("d")
+        else:
+            def get(k, _get=el.get):
+                v = _get(k)
+                if v is None or k == "points" or is_plain(v):
+                    return v
+                v = length(v, None, vp, AXIS.get(k, ""))
+                return None if v is None else repr(v)
+
+            d = shape_to_d(tag, get)
+        if not d:
+            return
+        label = self.label(el, f"part-{len(out) + 1}")
+        try:
+            polylines = path_to_polylines(d)
+        except InputError as exc:
+            raise InputError(f"{self.path}: {where}, part {label!r}: {exc}") from None
+        contours, closed = [], []
+        for z, is_closed in polylines:
+            z = apply(m, z)
+            if not np.all(np.isfinite(z)):
+                raise InputError(f"{self.path}: {where}, part {label!r}: NaN or infinite coordinates")
+            contours.append(z)
+            closed.append(is_closed and tag not in ("line", "polyline"))
+        if not contours:
+            return
+        if tag in _MARKABLE:
+            for k in _MARKERS:
+                self.refer("marker", style.get(k))
+        style = dict(style)
+        width = self.stroke_width(style, m, vp)
+        if width is not None:
+            style["stroke-width"] = width
+        out.append(Part(label, tuple(contours), tuple(closed),
+                        tuple((k, style[k]) for k in STYLE_PROPS if k in style)))
+
+    def stroke_width(self, style: dict, m, vp) -> str | None:
+        """``stroke-width`` in root user units: in px, times the scale of the element's
+        transforms; kept as written when it is a plain number and nothing scales it."""
+        s = _scale(m)
+        sw = style.get("stroke-width")
+        if sw is None:
+            return _fmt(s) if s != 1.0 and style.get("stroke", "none") != "none" else None
+        if s == 1.0 and is_plain(sw):
+            return sw
+        w = length(sw, None, vp)
+        return sw if w is None else _fmt(w * s)
 
 
 def match_labels(reference: list, labels: list) -> list[int]:
@@ -221,6 +498,7 @@ def match_labels(reference: list, labels: list) -> list[int]:
         where = {name: i for i, name in enumerate(labels)}
         return [where[name] for name in reference]
     return list(range(len(labels)))
+
 
 
 def _is_layer(el) -> bool:
@@ -237,6 +515,7 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
     Parameters
     ----------
     path : str
+        An SVG file, plain or gzip-compressed.
     include_hidden_layers : bool
         Layers hidden in Inkscape are still poses (Inkscape shows one layer at a time); hidden
         elements inside a layer are always skipped.
@@ -246,7 +525,8 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
     Returns
     -------
     Document
-        ``layers`` in document order, each a :class:`Drawing` with at least one part.
+        ``layers`` in document order, each a :class:`Drawing` with at least one part;
+        ``left_out`` what the layers left out.
     """
     root = _parse_xml(path)
     reader = _Reader(path, root, include_hidden_layers)
@@ -255,28 +535,41 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
         groups = [el for el in root if _local(el.tag) == "g"]
     if not groups:
         raise InputError(f"{path}: no layers or top-level groups: expected one per pose")
-    base = _base(root)
-    layers = [_layer(reader, g, i, base, tolerant) for i, g in enumerate(groups, start=1)]
-    return Document(path, _page(root), tuple(layers))
+    layers = [_layer(reader, g, i, tolerant) for i, g in enumerate(groups, start=1)]
+    return Document(path, _page(root), tuple(layers), leftout.merge(*(d.left_out for d in layers)))
 
 
-def _base(root) -> np.ndarray:
-    return parse_transform(root.get("transform")) if root.get("transform") else np.eye(3)
-
-
-def _layer(reader: "_Reader", g, i: int, base: np.ndarray, tolerant: bool) -> Drawing:
+def _layer(reader: "_Reader", g, i: int, tolerant: bool) -> Drawing:
     """One layer (or top-level group) as a drawing; with ``tolerant``, a failure becomes ``error``."""
     label = reader.label(g, f"layer-{i}")
     parts: list[Part] = []
     try:
-        reader.collect(g, base, {}, f"layer {label!r}", parts)
+        reader.start()
+        matrix, style, vp = reader.context()
+        reader.collect(g, matrix, style, f"layer {label!r}", parts, 0, vp)
         if not parts:
             raise InputError(f"{reader.path}: layer {label!r} has no drawable paths")
     except InputError as exc:
         if not tolerant:
             raise
-        return Drawing(label, (), reader.path, str(exc))
-    return Drawing(label, tuple(parts), reader.path)
+        return Drawing(label, (), reader.path, str(exc), tuple(reader.left))
+    return Drawing(label, tuple(parts), reader.path, None, tuple(reader.left))
+
+
+def read_drawing(path: str) -> tuple[Drawing, Page]:
+    """Read a whole SVG file (plain or gzip-compressed) as one drawing (one frame), labelled by
+    its file name."""
+    root = _parse_xml(path)
+    reader = _Reader(path, root, False)
+    parts: list[Part] = []
+    label = os.path.splitext(os.path.basename(path))[0]
+    reader.start()
+    matrix, style, vp = reader.context()
+    for child in root:
+        reader.collect(child, matrix, style, f"file {os.path.basename(path)!r}", parts, 0, vp)
+    if not parts:
+        raise InputError(f"{path}: no drawable paths")
+    return Drawing(label, tuple(parts), path, None, tuple(reader.left)), _page(root)
 
 
 class _NeedsWholeDocument(Exception):
@@ -290,7 +583,7 @@ class FrameSource(Sequence):
 
     ``len()`` is known up front, iteration yields :class:`Drawing` objects in order, and
     ``page`` is the page of the frames. A layer that uses an element of another layer falls back
-    to reading the whole file.
+    to reading the whole file. ``left_out`` is what the frames read so far left out.
     """
 
     def __init__(self, spec: str, include_hidden_layers: bool = True, tolerant: bool = False):
@@ -298,8 +591,9 @@ class FrameSource(Sequence):
         self.include_hidden = include_hidden_layers
         self.tolerant = tolerant
         self.files = frame_files(spec)
+        self._left: dict = {}
         if self.files is None:
-            root_attrs, self._count, self._layers_mode = _scan(spec)
+            root_attrs, self._count, self._layers_mode, self._styles = _scan(spec)
             self.page = Page(root_attrs.get("width"), root_attrs.get("height"), root_attrs.get("viewBox"))
         else:
             self._count = len(self.files)
@@ -313,6 +607,14 @@ class FrameSource(Sequence):
                         raise
             if self.page is None:
                 raise InputError(f"{spec}: no frame could be read")
+
+    @property
+    def left_out(self) -> tuple:
+        return leftout.merge(*self._left.values())
+
+    def _note(self, d: Drawing) -> Drawing:
+        self._left[(d.source, d.label)] = d.left_out
+        return d
 
     def __len__(self) -> int:
         return self._count
@@ -332,7 +634,7 @@ class FrameSource(Sequence):
 
     def _file(self, path: str) -> Drawing:
         try:
-            return read_drawing(path)[0]
+            return self._note(read_drawing(path)[0])
         except InputError as exc:
             if not self.tolerant:
                 raise
@@ -344,31 +646,26 @@ class FrameSource(Sequence):
                 yield self._file(f)
             return
         try:
-            yield from self._stream()
+            for d in self._stream():
+                yield self._note(d)
         except _NeedsWholeDocument:
             # restart from the whole document, skipping the frames already given
             done = self._given
             for d in read_layers(self.spec, self.include_hidden, self.tolerant).layers[done:]:
-                yield d
+                yield self._note(d)
 
     def _stream(self):
-        import defusedxml.ElementTree as ET
-
         self._given = 0
         depth = 0
         root = None
         defs_ids: dict = {}
         index = 0
-        base = None
         reader = None
-        for event, el in _iterparse(self.spec, ET):
+        for event, el in _iterparse_file(self.spec):
             if event == "start":
                 depth += 1
                 if depth == 1:
                     root = el
-                    base = _base(root)
-                    reader = _Reader(self.spec, root, self.include_hidden, ids={})
-                    reader.missing = _NeedsWholeDocument
                 continue
             depth -= 1
             if depth != 1:
@@ -379,43 +676,34 @@ class FrameSource(Sequence):
             if not counts:
                 defs_ids.update({e.get("id"): e for e in el.iter() if e.get("id")})
                 continue
+            if reader is None:
+                reader = _Reader(self.spec, root, self.include_hidden, ids={}, styles=self._styles)
+                reader.missing = _NeedsWholeDocument
             index += 1
             reader.ids = dict(defs_ids)
             reader.ids.update({e.get("id"): e for e in el.iter() if e.get("id")})
-            d = _layer(reader, el, index, base, self.tolerant)
+            reader.match_css()
+            d = _layer(reader, el, index, self.tolerant)
             self._given += 1
             yield d
             el.clear()
             root.remove(el)
 
 
-def _iterparse(path: str, ET):
-    """``iterparse`` events of a file, with the same errors as :func:`_parse_xml`."""
-    from defusedxml import DefusedXmlException
-
-    try:
-        it = ET.iterparse(path, events=("start", "end"), forbid_dtd=False, forbid_entities=True,
-                          forbid_external=True)
-        for item in it:
-            yield item
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except (DefusedXmlException, ET.ParseError) as exc:
-        raise _xml_error(path, exc) from None
-
-
 def _scan(path: str):
-    """Root attributes, the number of frames, and whether layers (not plain groups) are frames.
+    """Root attributes, the number of frames, whether layers (not plain groups) are frames, and
+    the text of the style sheets.
 
     Checks the file the way :func:`read_layers` would (parse errors, root element, no frames).
     """
-    import defusedxml.ElementTree as ET
+    from .css import style_texts
 
     _read(path, 4096)  # exists, is a file, is not empty: checked before any parsing
     depth = 0
     attrs: dict = {}
     layers = groups = 0
-    for event, el in _iterparse(path, ET):
+    styles: list = []
+    for event, el in _iterparse_file(path):
         if event == "start":
             depth += 1
             if depth == 1:
@@ -428,32 +716,25 @@ def _scan(path: str):
                 groups += _local(el.tag) == "g"
             continue
         depth -= 1
+        if _local(el.tag) == "style":
+            styles.extend(style_texts(el))
         if depth == 1:
             root.remove(el)  # keep the scan's memory flat too
     if not (layers or groups):
         raise InputError(f"{path}: no layers or top-level groups: expected one per pose")
-    return attrs, (layers or groups), bool(layers)
+    return attrs, (layers or groups), bool(layers), styles
 
 
-def read_drawing(path: str) -> tuple[Drawing, Page]:
-    """Read a whole SVG file as one drawing (one frame), labelled by its file name."""
-    root = _parse_xml(path)
-    reader = _Reader(path, root, False)
-    parts: list[Part] = []
-    label = os.path.splitext(os.path.basename(path))[0]
-    for child in root:
-        reader.collect(child, np.eye(3), {}, f"file {os.path.basename(path)!r}", parts)
-    if not parts:
-        raise InputError(f"{path}: no drawable paths")
-    return Drawing(label, tuple(parts), path), _page(root)
+#: File names a folder of frames takes (``.svgz``: gzip-compressed SVG).
+FRAME_SUFFIXES = (".svg", ".svgz")
 
 
 def frame_files(spec: str) -> list[str] | None:
     """The frame files of a folder or glob, in name order; ``None`` for a single SVG file."""
     if os.path.isdir(spec):
-        files = sorted(os.path.join(spec, f) for f in os.listdir(spec) if f.lower().endswith(".svg"))
+        files = sorted(os.path.join(spec, f) for f in os.listdir(spec) if f.lower().endswith(FRAME_SUFFIXES))
         if not files:
-            raise InputError(f"{spec}: folder has no .svg files")
+            raise InputError(f"{spec}: folder has no .svg or .svgz files")
         return files
     if any(ch in spec for ch in "*?["):
         files = sorted(f for f in globmod.glob(spec) if os.path.isfile(f))
