@@ -93,6 +93,10 @@ def _report(job, quiet: bool, summary: str | None = None) -> None:
         typer.echo(f"warning: skipped frame {label!r}: {reason}", err=True)
     if quiet:
         return
+    from .io.leftout import job_lines
+
+    for text in job_lines(job):
+        typer.echo(text, err=True)
     skipped = f" ({len(job.skipped)} skipped)" if job.skipped else ""
     if summary is None:
         frames = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))

@@ -225,3 +225,20 @@ def test_python_dash_m(hop):
     res = subprocess.run([sys.executable, "-m", "svgretarget", "validate", str(hop / "job.yaml")],
                          capture_output=True, text=True, cwd=hop)
     assert res.returncode == 0 and "ok (7 stages" in res.stdout
+
+
+def test_what_was_left_out_is_said_per_file(hop):
+    """Issue 12: one line per input file names what was left out and where; -q silences it."""
+    import re
+
+    keys = hop / "source_keys.svg"
+    text = keys.read_text()
+    first = re.search(r'<g inkscape:groupmode="layer"[^>]*>', text).end()
+    keys.write_text(text[:first] + '<text id="title">walk</text><g clip-path="url(#clip1)"/>'
+                    '<g clip-path="url(#clip7)"/>' + text[first:])
+    res = runner.invoke(app, ["run", str(hop / "job.yaml")])
+    assert res.exit_code == 0, res.output
+    lines = [x for x in res.output.splitlines() if "left out" in x]
+    assert lines == [f"{keys}: left out: 1 text (#title), 2 clip-paths (#clip1, #clip7)"]
+    res = runner.invoke(app, ["run", "-q", "--force", str(hop / "job.yaml")])
+    assert res.exit_code == 0 and "left out" not in res.output

@@ -66,3 +66,16 @@ def line(items) -> str:
     """``"left out: ..."`` or ``""``."""
     text = describe(items)
     return f"left out: {text}" if text else ""
+
+
+def job_lines(job) -> list[str]:
+    """``"FILE: left out: ..."`` for each input of a job that left something out: the source
+    keys, the source frames (one line for a folder or glob), the target keys."""
+    out, seen = [], set()
+    for source in (job.source_keys, job.frames, job.target_keys):
+        name = getattr(source, "path", None) or getattr(source, "spec", None)
+        items = getattr(source, "left_out", ())
+        if name and items and name not in seen:
+            seen.add(name)
+            out.append(f"{name}: {line(items)}")
+    return out
