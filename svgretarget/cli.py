@@ -263,6 +263,26 @@ def preview(
 
 
 @app.command()
+def inspect(
+    svg_file: str = typer.Argument(..., metavar="FILE", help="An SVG file (or .svgz)."),
+    out: Optional[str] = typer.Option(None, "--out", "-o", help="Also write what was read as a plain SVG."),
+):
+    """Show what is read of an SVG file: per layer or frame its parts and what was left out."""
+    from .io.inspection import listing, plain_svg, read_for_inspection
+
+    try:
+        doc = read_for_inspection(svg_file)
+        typer.echo("\n".join(listing(doc)))
+        if out:
+            with open(out, "w", encoding="utf-8") as fh:
+                fh.write(plain_svg(doc.page, list(doc.layers)))
+    except SvgRetargetError as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(SvgRetargetError(f"{out}: cannot write: {exc.strerror}"))
+
+
+@app.command()
 def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml")):
     """Check a job file without running it."""
     from .config import load_job

@@ -242,3 +242,26 @@ def test_what_was_left_out_is_said_per_file(hop):
     assert lines == [f"{keys}: left out: 1 text (#title), 2 clip-paths (#clip1, #clip7)"]
     res = runner.invoke(app, ["run", "-q", "--force", str(hop / "job.yaml")])
     assert res.exit_code == 0 and "left out" not in res.output
+
+
+def test_inspect_lists_what_is_read_and_writes_it_as_plain_svg(tmp_path):
+    f = tmp_path / "icon.svg"
+    f.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="100" height="50" viewBox="0 0 200 100">'
+                 '<style>.a { fill: red }</style><rect class="a" id="r" x="1" y="2" width="10" height="10"/>'
+                 '<path d="M0,0 L10,0 L10,10 Z M2,2 L3,3" fill-rule="evenodd"/><text id="t">x</text></svg>')
+    out = tmp_path / "read.svg"
+    res = runner.invoke(app, ["inspect", str(f), "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    assert res.output.splitlines() == [
+        f"{f}: 1 drawing (page width=100 height=50 viewBox=0 0 200 100)",
+        "drawing 'icon': 2 parts",
+        "  'r': 1 subpath (closed), fill-rule nonzero; fill:red",
+        "  'part-2': 2 subpaths (closed, open), fill-rule evenodd; fill-rule:evenodd",
+        "  left out: 1 text (#t)"]
+    again, page = read_drawing(str(out))
+    assert (page.width, page.height, page.viewbox) == ("100", "50", "0 0 200 100")
+    assert [dict(p.style)["fill-rule"] for p in again.parts] == ["nonzero", "evenodd"]
+    first = again.parts[0].contours[0]
+    assert np.allclose((first.real.min(), first.imag.min(), first.real.max(), first.imag.max()), (1, 2, 11, 12))
+    res = runner.invoke(app, ["inspect", str(tmp_path / "none.svg")])
+    assert res.exit_code == 1 and "none.svg: no such file" in res.output
