@@ -539,6 +539,11 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
     return Document(path, _page(root), tuple(layers), leftout.merge(*(d.left_out for d in layers)))
 
 
+def _said(left: list) -> str:
+    """`` (left out: ...)`` for an error, when something was."""
+    return f" ({leftout.line(left)})" if left else ""
+
+
 def _layer(reader: "_Reader", g, i: int, tolerant: bool) -> Drawing:
     """One layer (or top-level group) as a drawing; with ``tolerant``, a failure becomes ``error``."""
     label = reader.label(g, f"layer-{i}")
@@ -548,7 +553,7 @@ def _layer(reader: "_Reader", g, i: int, tolerant: bool) -> Drawing:
         matrix, style, vp = reader.context()
         reader.collect(g, matrix, style, f"layer {label!r}", parts, 0, vp)
         if not parts:
-            raise InputError(f"{reader.path}: layer {label!r} has no drawable paths")
+            raise InputError(f"{reader.path}: layer {label!r} has no drawable paths{_said(reader.left)}")
     except InputError as exc:
         if not tolerant:
             raise
@@ -568,7 +573,7 @@ def read_drawing(path: str) -> tuple[Drawing, Page]:
     for child in root:
         reader.collect(child, matrix, style, f"file {os.path.basename(path)!r}", parts, 0, vp)
     if not parts:
-        raise InputError(f"{path}: no drawable paths")
+        raise InputError(f"{path}: no drawable paths{_said(reader.left)}")
     return Drawing(label, tuple(parts), path, None, tuple(reader.left)), _page(root)
 
 

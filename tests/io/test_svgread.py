@@ -164,7 +164,7 @@ def test_frame_source_groups_folders_and_errors(tmp_path):
     with pytest.raises(InputError, match="c.svg"):
         list(FrameSource(str(folder)))
     bad = _layered(tmp_path, '<g inkscape:groupmode="layer" inkscape:label="x"><text>no paths</text></g>', "e.svg")
-    assert FrameSource(bad, tolerant=True)[0].error.endswith("layer 'x' has no drawable paths")
+    assert FrameSource(bad, tolerant=True)[0].error.endswith("layer 'x' has no drawable paths (left out: 1 text)")
     with pytest.raises(InputError, match="no layers or top-level groups"):
         FrameSource(_layered(tmp_path, "<rect width='1' height='1'/>", "n.svg"))
     broken = tmp_path / "broken.svg"
