@@ -223,6 +223,7 @@ class _Reader:
         self.left: list = []
         self._seen: set = set()
         self._context = None
+        self._polylines: dict = {}
 
     def match_css(self) -> None:
         """Match the style sheet against the tree as it is now (streaming reads call it per layer)."""
@@ -292,6 +293,7 @@ class _Reader:
     def start(self) -> None:
         """Begin a new drawing's record of what was left out (with the root's own effects)."""
         self.left, self._seen = [], set()
+        self._polylines = {}  # per drawing: a long streamed file keeps flat memory
         self.context()
         self.effects(self._root_props)
 
@@ -456,7 +458,9 @@ class _Reader:
             return
         label = self.label(el, f"part-{len(out) + 1}")
         try:
-            polylines = path_to_polylines(d)
+            polylines = self._polylines.get(d)
+            if polylines is None:  # an element drawn by several <use>s is sampled once
+                polylines = self._polylines[d] = path_to_polylines(d)
         except InputError as exc:
             raise InputError(f"{self.path}: {where}, part {label!r}: {exc}") from None
         contours, closed = [], []
