@@ -9,27 +9,27 @@ inherited from the root ``<svg>`` down. Lengths take CSS units and percentages (
 
 Text, images, clip paths, masks, markers and filters are left out, and so is a ``<use>`` of a
 missing element; each drawing records what it left out (see :mod:`.leftout`).
+
+The frame sources are in :mod:`.frames`, label matching in :mod:`.labels`, the value types in
+:mod:`.drawing` (all still importable from here).
 """
 
 from __future__ import annotations
 
-import glob as globmod
 import math
 import os
 import re
-from collections.abc import Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import InputError
 from . import leftout
+from .drawing import Document, Drawing, Page, Part
 from .geometry import apply, number, parse_transform, path_to_polylines, shape_to_d
 from .units import AXIS, is_plain, length
-from .xmlsafe import iterparse as _iterparse_file
+from .viewport import translate, viewbox, viewbox_matrix
 from .xmlsafe import local as _local
 from .xmlsafe import parse_svg as _parse_xml
-from .xmlsafe import read_bytes as _read
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 XLINK_NS = "http://www.w3.org/1999/xlink"
@@ -57,105 +57,9 @@ _IMPORTANT = re.compile(r"\s*!\s*important\s*$", re.IGNORECASE)
 _URL = re.compile(r"url\(\s*['\"]?\s*([^'\")]*?)\s*['\"]?\s*\)")
 _HIDDEN = ("hidden", "collapse")
 
-
-@dataclass(frozen=True)
-class Part:
-    """One drawn element: its subpaths as dense polylines in root user space, and its style.
-
-    Attributes
-    ----------
-    label : str
-        ``inkscape:label``, else ``id``, else ``part-<n>`` (1-based document order).
-    contours : tuple of complex ndarray, each shape (M,)
-    closed : tuple of bool
-    style : tuple of (property, value) pairs, resolved with inheritance; ``stroke-width`` in root
-        user units (scaled by the element's transforms)
-    """
-
-    label: str
-    contours: tuple
-    closed: tuple
-    style: tuple = ()
-
-
-@dataclass(frozen=True)
-class Drawing:
-    """One key pose or one frame: its label and parts in document (z) order.
-
-    ``left_out`` lists what was not read, as ``(kind, "#id" or "")`` (see :mod:`.leftout`).
-    """
-
-    label: str
-    parts: tuple
-    source: str = ""
-    error: str | None = None  # why the drawing could not be read (tolerant reading only)
-    left_out: tuple = ()
-
-
-@dataclass(frozen=True)
-class Page:
-    """What an output frame copies from the source frames' root element."""
-
-    width: str | None = None
-    height: str | None = None
-    viewbox: str | None = None
-
-
-@dataclass(frozen=True)
-class Document:
-    path: str
-    page: Page
-    layers: tuple = field(default_factory=tuple)
-    left_out: tuple = ()  # of every layer (see leftout.merge)
-
-
 def _opacity(text) -> float:
     v = number(text, 1.0)
     return min(max(v, 0.0), 1.0) if np.isfinite(v) else 1.0
-
-
-def _translate(x: float, y: float) -> np.ndarray:
-    return np.array([[1, 0, x], [0, 1, y], [0, 0, 1.0]])
-
-
-def viewbox(text) -> tuple | None:
-    """``(x, y, width, height)`` of a ``viewBox``, or ``None`` when it is missing or draws nothing."""
-    if not text:
-        return None
-    try:
-        vals = [float(v) for v in text.replace(",", " ").split()]
-    except ValueError:
-        return None
-    if len(vals) != 4 or not all(map(math.isfinite, vals)) or vals[2] <= 0 or vals[3] <= 0:
-        return None
-    return tuple(vals)
-
-
-def viewbox_matrix(vb: tuple, aspect: str | None, width: float, height: float) -> np.ndarray:
-    """The matrix taking a viewBox onto a ``width`` x ``height`` viewport at the origin, with
-    ``preserveAspectRatio`` (SVG 1.1 section 7.8).
-
-    Examples
-    --------
-    >>> viewbox_matrix((0, 0, 10, 10), None, 200, 100)[:2].tolist()  # meet, centred in x
-    [[10.0, 0.0, 50.0], [0.0, 10.0, 0.0]]
-    """
-    vx, vy, vw, vh = vb
-    sx, sy = width / vw, height / vh
-    words = (aspect or "").split()
-    if words and words[0] == "defer":
-        words = words[1:]
-    align = words[0] if words else "xMidYMid"
-    if align != "none":
-        s = max(sx, sy) if len(words) > 1 and words[1] == "slice" else min(sx, sy)
-        sx = sy = s
-    tx, ty = -vx * sx, -vy * sy
-    if align != "none":
-        free_x, free_y = width - vw * sx, height - vh * sy
-        tx += free_x / 2 if "xMid" in align else free_x if "xMax" in align else 0.0
-        ty += free_y / 2 if "YMid" in align else free_y if "YMax" in align else 0.0
-    return np.array([[sx, 0, tx], [0, sy, ty], [0, 0, 1.0]])
-
 
 def _inherit(style: dict, props: dict) -> dict:
     """The style an element's children inherit: the parent's inherited properties, the element's
@@ -390,7 +294,7 @@ class _Reader:
             uid = el.get("id")
             self.leave("use", name=(f"#{uid} to " if uid else "to ") + (ref.strip() or "nothing"))
             return
-        m = m @ _translate(length(el.get("x"), 0.0, vp, "x"), length(el.get("y"), 0.0, vp, "y"))
+        m = m @ translate(length(el.get("x"), 0.0, vp, "x"), length(el.get("y"), 0.0, vp, "y"))
         kind = _local(target.tag)
         if kind == "symbol":
             self.symbol(target, el, m, style, where, out, depth, vp)
@@ -429,7 +333,7 @@ class _Reader:
         h = length(h_text or el.get("height") or "100%", 0.0, vp, "y")
         if w <= 0 or h <= 0:
             return
-        m = m @ _translate(length(el.get("x"), 0.0, vp, "x"), length(el.get("y"), 0.0, vp, "y"))
+        m = m @ translate(length(el.get("x"), 0.0, vp, "x"), length(el.get("y"), 0.0, vp, "y"))
         vb = viewbox(el.get("viewBox"))
         if vb:
             m = m @ viewbox_matrix(vb, el.get("preserveAspectRatio"), w, h)
@@ -493,17 +397,6 @@ class _Reader:
             return sw
         w = length(sw, None, vp)
         return sw if w is None else _fmt(w * s)
-
-
-def match_labels(reference: list, labels: list) -> list[int]:
-    """Indices putting ``labels`` in ``reference``'s order when both hold the same unique labels;
-    otherwise document order (the caller has checked the counts)."""
-    if len(set(reference)) == len(reference) == len(labels) and set(labels) == set(reference):
-        where = {name: i for i, name in enumerate(labels)}
-        return [where[name] for name in reference]
-    return list(range(len(labels)))
-
-
 
 def _is_layer(el) -> bool:
     return _local(el.tag) == "g" and el.get(f"{{{INKSCAPE_NS}}}groupmode") == "layer"
@@ -581,173 +474,14 @@ def read_drawing(path: str) -> tuple[Drawing, Page]:
     return Drawing(label, tuple(parts), path, None, tuple(reader.left)), _page(root)
 
 
-class _NeedsWholeDocument(Exception):
-    """A layer uses an element outside itself and <defs>: read the file the ordinary way."""
+#: Names that moved to their own modules, still importable from here.
+_MOVED = {"FrameSource": "frames", "frame_files": "frames", "FRAME_SUFFIXES": "frames",
+          "match_labels": "labels"}
 
 
-class FrameSource(Sequence):
-    """The source frames, read one at a time: a folder or glob of files, or the layers of one
-    file (parsed incrementally, each layer dropped once it has been read), so that a long
-    sequence does not have to sit in memory as XML and dense outlines at once.
+def __getattr__(name: str):
+    if name in _MOVED:
+        import importlib
 
-    ``len()`` is known up front, iteration yields :class:`Drawing` objects in order, and
-    ``page`` is the page of the frames. A layer that uses an element of another layer falls back
-    to reading the whole file. ``left_out`` is what the frames read so far left out.
-    """
-
-    def __init__(self, spec: str, include_hidden_layers: bool = True, tolerant: bool = False):
-        self.spec = spec
-        self.include_hidden = include_hidden_layers
-        self.tolerant = tolerant
-        self.files = frame_files(spec)
-        self._left: dict = {}
-        if self.files is None:
-            root_attrs, self._count, self._layers_mode, self._styles = _scan(spec)
-            self.page = Page(root_attrs.get("width"), root_attrs.get("height"), root_attrs.get("viewBox"))
-        else:
-            self._count = len(self.files)
-            self.page = None
-            for f in self.files:
-                try:
-                    self.page = _page(_parse_xml(f))
-                    break
-                except InputError:
-                    if not tolerant:
-                        raise
-            if self.page is None:
-                raise InputError(f"{spec}: no frame could be read")
-
-    @property
-    def left_out(self) -> tuple:
-        return leftout.merge(*self._left.values())
-
-    def _note(self, d: Drawing) -> Drawing:
-        self._left[(d.source, d.label)] = d.left_out
-        return d
-
-    def __len__(self) -> int:
-        return self._count
-
-    def __getitem__(self, i):
-        if isinstance(i, slice):
-            return [self[j] for j in range(*i.indices(len(self)))]
-        if not -len(self) <= i < len(self):
-            raise IndexError(i)
-        i %= len(self)
-        if self.files is not None:
-            return self._file(self.files[i])
-        for j, d in enumerate(self):
-            if j == i:
-                return d
-        raise IndexError(i)
-
-    def _file(self, path: str) -> Drawing:
-        try:
-            return self._note(read_drawing(path)[0])
-        except InputError as exc:
-            if not self.tolerant:
-                raise
-            return Drawing(os.path.splitext(os.path.basename(path))[0], (), path, str(exc))
-
-    def __iter__(self):
-        if self.files is not None:
-            for f in self.files:
-                yield self._file(f)
-            return
-        try:
-            for d in self._stream():
-                yield self._note(d)
-        except _NeedsWholeDocument:
-            # restart from the whole document, skipping the frames already given
-            done = self._given
-            for d in read_layers(self.spec, self.include_hidden, self.tolerant).layers[done:]:
-                yield self._note(d)
-
-    def _stream(self):
-        self._given = 0
-        depth = 0
-        root = None
-        defs_ids: dict = {}
-        index = 0
-        reader = None
-        for event, el in _iterparse_file(self.spec):
-            if event == "start":
-                depth += 1
-                if depth == 1:
-                    root = el
-                continue
-            depth -= 1
-            if depth != 1:
-                continue
-            # a child of the root has been read whole
-            tag = _local(el.tag)
-            counts = _is_layer(el) if self._layers_mode else tag == "g"
-            if not counts:
-                defs_ids.update({e.get("id"): e for e in el.iter() if e.get("id")})
-                continue
-            if reader is None:
-                reader = _Reader(self.spec, root, self.include_hidden, ids={}, styles=self._styles)
-                reader.missing = _NeedsWholeDocument
-            index += 1
-            reader.ids = dict(defs_ids)
-            reader.ids.update({e.get("id"): e for e in el.iter() if e.get("id")})
-            reader.match_css()
-            d = _layer(reader, el, index, self.tolerant)
-            self._given += 1
-            yield d
-            el.clear()
-            root.remove(el)
-
-
-def _scan(path: str):
-    """Root attributes, the number of frames, whether layers (not plain groups) are frames, and
-    the text of the style sheets.
-
-    Checks the file the way :func:`read_layers` would (parse errors, root element, no frames).
-    """
-    from .css import style_texts
-
-    _read(path, 4096)  # exists, is a file, is not empty: checked before any parsing
-    depth = 0
-    attrs: dict = {}
-    layers = groups = 0
-    styles: list = []
-    for event, el in _iterparse_file(path):
-        if event == "start":
-            depth += 1
-            if depth == 1:
-                if _local(el.tag) != "svg":
-                    raise InputError(f"{path}: not an SVG file (root element is <{_local(el.tag)}>)")
-                attrs = dict(el.attrib)
-                root = el
-            elif depth == 2:
-                layers += _is_layer(el)
-                groups += _local(el.tag) == "g"
-            continue
-        depth -= 1
-        if _local(el.tag) == "style":
-            styles.extend(style_texts(el))
-        if depth == 1:
-            root.remove(el)  # keep the scan's memory flat too
-    if not (layers or groups):
-        raise InputError(f"{path}: no layers or top-level groups: expected one per pose")
-    return attrs, (layers or groups), bool(layers), styles
-
-
-#: File names a folder of frames takes (``.svgz``: gzip-compressed SVG).
-FRAME_SUFFIXES = (".svg", ".svgz")
-
-
-def frame_files(spec: str) -> list[str] | None:
-    """The frame files of a folder or glob, in name order; ``None`` for a single SVG file."""
-    if os.path.isdir(spec):
-        files = sorted(os.path.join(spec, f) for f in os.listdir(spec) if f.lower().endswith(FRAME_SUFFIXES))
-        if not files:
-            raise InputError(f"{spec}: folder has no .svg or .svgz files")
-        return files
-    if any(ch in spec for ch in "*?["):
-        files = sorted(f for f in globmod.glob(spec) if os.path.isfile(f))
-        if not files:
-            raise InputError(f"{spec}: no files match this pattern")
-        return files
-    return None
+        return getattr(importlib.import_module(f".{_MOVED[name]}", __package__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
