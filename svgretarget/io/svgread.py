@@ -143,11 +143,7 @@ class _Reader:
         """The element's own property values: presentation attributes, then style sheet rules,
         then its ``style`` attribute; ``!important`` declarations over all of them."""
         get = el.get
-        props = {}
-        for name in _TRACKED:
-            v = get(name)
-            if v is not None:
-                props[name] = v.strip()
+        props = {name: v.strip() for name, v in el.attrib.items() if name in _TRACKED_SET}
         important = {}
         for name, value, imp in self.css.get(el, ()):
             if name in _TRACKED_SET:
