@@ -8,7 +8,13 @@ cssselect2 knows. An invalid selector drops its rule, as CSS asks; at-rules (``@
 
 from __future__ import annotations
 
+import re
+
 from .xmlsafe import local
+
+#: Selectors that depend on an element's siblings: a streamed read, which holds one layer at a
+#: time, cannot match them and reads the whole document instead.
+STRUCTURAL = re.compile(r"[+~]|:(?:nth-|first-|last-|only-|empty)", re.IGNORECASE)
 
 
 def style_texts(root) -> list[str]:
@@ -37,6 +43,7 @@ class Stylesheet:
 
         self.matcher = cssselect2.Matcher()
         self.rules = 0
+        self.structural = False  # a selector that looks at siblings (see STRUCTURAL)
         for text in texts:
             for rule in tinycss2.parse_stylesheet(text, skip_whitespace=True, skip_comments=True):
                 if rule.type != "qualified-rule":
@@ -51,6 +58,8 @@ class Stylesheet:
                          if d.type == "declaration"]
                 if not decls:
                     continue
+                if STRUCTURAL.search(tinycss2.serialize(rule.prelude)):
+                    self.structural = True
                 for sel in selectors:
                     if sel.pseudo_element is None:
                         self.matcher.add_selector(sel, decls)

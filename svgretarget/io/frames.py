@@ -123,6 +123,8 @@ class FrameSource(Sequence):
             if reader is None:
                 reader = _Reader(self.spec, root, self.include_hidden, ids={}, styles=self._styles)
                 reader.missing = _NeedsWholeDocument
+                if reader.sheet is not None and reader.sheet.structural:
+                    raise _NeedsWholeDocument()
             index += 1
             reader.ids = dict(defs_ids)
             reader.ids.update({e.get("id"): e for e in el.iter() if e.get("id")})

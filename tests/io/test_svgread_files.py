@@ -231,3 +231,23 @@ def test_left_out_of_several_drawings():
     b = (("text", ""), ("text", ""), ("clip-path", "#c"), ("image", "#i"))
     assert leftout.merge(a, b) == (("text", "#t"), ("text", ""), ("text", ""), ("clip-path", "#c"), ("image", "#i"))
     assert leftout.describe([("text", f"#t{i}") for i in range(7)]) == "7 texts (#t0, #t1, #t2, #t3, #t4, ...)"
+
+
+def test_streamed_layers_with_sibling_selectors_read_the_whole_document(tmp_path):
+    path = _file(tmp_path, '<style>g:last-child rect { fill: red } g + g rect { stroke: blue }</style>'
+                           + "".join(f'<g inkscape:groupmode="layer" inkscape:label="f{i}">'
+                                     f'<rect width="{i + 1}" height="1"/></g>' for i in range(3)))
+    want = [{}, {"stroke": "blue"}, {"fill": "red", "stroke": "blue"}]
+    assert [dict(d.parts[0].style) for d in read_layers(path).layers] == want
+    assert [dict(d.parts[0].style) for d in FrameSource(path)] == want
+
+
+def test_frame_source_says_what_its_frames_left_out(tmp_path):
+    path = _file(tmp_path, '<g inkscape:groupmode="layer" inkscape:label="a"><rect width="1" height="1"/><text>x</text>'
+                           '<text>y</text></g><g inkscape:groupmode="layer" inkscape:label="b">'
+                           '<rect width="1" height="1" clip-path="url(#c)"/><text>z</text></g>')
+    src = FrameSource(path)
+    assert src.left_out == ()  # nothing read yet
+    list(src)
+    assert leftout.describe(src.left_out) == "2 texts, 1 clip-path (#c)"
+    assert read_layers(path).left_out == src.left_out
