@@ -251,3 +251,10 @@ def test_frame_source_says_what_its_frames_left_out(tmp_path):
     list(src)
     assert leftout.describe(src.left_out) == "2 texts, 1 clip-path (#c)"
     assert read_layers(path).left_out == src.left_out
+
+
+def test_a_bad_root_transform_is_a_one_line_error(tmp_path):
+    path = _file(tmp_path, '<g id="a"><rect width="1" height="1"/></g>', attrs='transform="wobble(1)"')
+    for read in (read_layers, read_drawing, lambda p: list(FrameSource(p))):
+        with pytest.raises(InputError, match=r"f.svg: root <svg>: cannot read transform 'wobble\(1\)'"):
+            read(path)
