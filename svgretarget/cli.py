@@ -93,6 +93,10 @@ def _report(job, quiet: bool, summary: str | None = None) -> None:
         typer.echo(f"warning: skipped frame {label!r}: {reason}", err=True)
     if quiet:
         return
+    from .io.leftout import job_lines
+
+    for text in job_lines(job):
+        typer.echo(text, err=True)
     skipped = f" ({len(job.skipped)} skipped)" if job.skipped else ""
     if summary is None:
         frames = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))
@@ -259,6 +263,26 @@ def preview(
             typer.echo(f"wrote {out} ({len(outs)} frames)")
     except SvgRetargetError as exc:
         _fail(exc)
+
+
+@app.command()
+def inspect(
+    svg_file: str = typer.Argument(..., metavar="FILE", help="An SVG file (or .svgz)."),
+    out: Optional[str] = typer.Option(None, "--out", "-o", help="Also write what was read as a plain SVG."),
+):
+    """Show what is read of an SVG file: per layer or frame its parts and what was left out."""
+    from .io.inspection import listing, plain_svg, read_for_inspection
+
+    try:
+        doc = read_for_inspection(svg_file)
+        typer.echo("\n".join(listing(doc)))
+        if out:
+            with open(out, "w", encoding="utf-8") as fh:
+                fh.write(plain_svg(doc.page, list(doc.layers)))
+    except SvgRetargetError as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(SvgRetargetError(f"{out}: cannot write: {exc.strerror}"))
 
 
 @app.command()
