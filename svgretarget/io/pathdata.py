@@ -1,272 +1,164 @@
-"""A vectorised reader of SVG path data (SVG 1.1 section 8.3) into dense polylines.
+"""SVG path data (SVG 1.1 section 8.3) into dense polylines.
 
-Commands are tokenised with one regular expression and turned into segment arrays by a small
-state machine; the curves of a path are then evaluated all at once with numpy (Bernstein form),
-and elliptical arcs are converted to centre form (SVG 1.1 appendix F.6.5).
+svgpathtools reads the path data (``parse_path``: every command, relative and absolute, smooth
+curves, arcs with flags written without separators). Its segments are taken into arrays of
+control points, and every sample of a path is then evaluated at once with numpy (Bernstein
+form); arcs are sampled from the centre form svgpathtools computes (SVG 1.1 appendix F.6.5).
 """
 
 from __future__ import annotations
 
 import re
+import warnings
 
 import numpy as np
+from svgpathtools import Arc, CubicBezier, Line, QuadraticBezier, parse_path
 
 from ..errors import InputError
 
-_TOKEN = re.compile(r"([MmZzLlHhVvCcSsQqTtAa])|([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)|([^\s,])")
-_ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
+#: Characters path data may hold (svgpathtools skips anything else without a word; SVG says an
+#: error in path data ends the path, so we refuse it instead of reading something else).
+_BAD = re.compile(r"[^MmZzLlHhVvCcSsQqTtAa0-9eE.+\-\s,]")
+#: Where a subpath ends: before a moveto, and after a closepath (a command after ``Z`` without
+#: ``M`` starts a new subpath at the closed one's start).
+_CUT = re.compile(r"(?=[Mm])|(?<=[Zz])")
+_AFTER_Z = re.compile(r"[Zz]\s*[^\sMm]")
 
 
-def _tokens(d: str):
-    out = []
-    for cmd, num, bad in _TOKEN.findall(d):
-        if bad:
-            raise InputError(f"path data {d[:40]!r}: unexpected {bad!r}")
-        out.append(cmd if cmd else float(num))
+def _read(d: str, pos: complex = 0j):
+    """svgpathtools' segments of ``d``, its own errors as one-line input errors."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a zero-radius arc is drawn as a line (F.6.2), as SVG says
+            return list(parse_path(d, current_pos=pos))
+    except AssertionError:  # svgpathtools cannot build an arc whose ends coincide (F.6.2 omits it)
+        raise InputError(f"path data {d[:40]!r}: an arc whose ends coincide") from None
+    except (ValueError, IndexError, TypeError) as exc:
+        raise InputError(f"path data {d[:40]!r}: {str(exc).splitlines()[0][:80] or type(exc).__name__}") from None
+
+
+def _subpaths(d: str) -> list[list]:
+    """The segments of each subpath, in order (subpaths without segments left out)."""
+    bad = _BAD.search(d)
+    if bad:
+        raise InputError(f"path data {d[:40]!r}: unexpected {bad.group(0)!r}")
+    segs = _read(d)
+    out: list[list] = []
+    for s in segs:
+        if not out or s.start != out[-1][-1].end:
+            out.append([])
+        out[-1].append(s)
+    if len(out) == d.count("M") + d.count("m") and not _AFTER_Z.search(d):
+        return out
+    # a subpath starting where the last ended, an empty one, or commands after a Z: one subpath at
+    # a time, each from the position the last left (a zero lineto marks where that is)
+    out, pos = [], 0j
+    for piece in _CUT.split(d):
+        piece = piece.strip()
+        if not piece:
+            continue
+        if piece[0] not in "Mm":  # after a Z: from where it closed
+            piece = f"M{pos.real!r},{pos.imag!r} {piece}"
+        segs = _read(piece + " l0,0", pos)
+        pos = segs[-1].start
+        if len(segs) > 1:
+            out.append(segs[:-1])
     return out
+
+
+def _as_tuple(seg) -> tuple:
+    if isinstance(seg, Line):
+        return ("L", (seg.start, seg.end))
+    if isinstance(seg, CubicBezier):
+        return ("C", (seg.start, seg.control1, seg.control2, seg.end))
+    if isinstance(seg, QuadraticBezier):
+        return ("Q", (seg.start, seg.control, seg.end))
+    return ("A", (seg.start, seg.end, (seg.radius.real, seg.radius.imag, seg.rotation, seg.large_arc, seg.sweep)))
 
 
 def parse(d: str) -> list[list[tuple]]:
     """Subpaths as lists of segments ``(kind, points)`` in absolute coordinates.
 
     ``kind`` is ``"L"`` (2 points), ``"C"`` (4 points), ``"Q"`` (3 points) or ``"A"`` (start,
-    end, and ``(rx, ry, phi, large, sweep)``); each subpath ends with a flag saying if it closed.
+    end, and ``(rx, ry, phi, large, sweep)``, the radii as svgpathtools scaled them to reach the
+    end, F.6.6); each subpath comes with a flag saying if it is closed (ends where it starts).
     """
-    toks = _tokens(d)
-    subpaths: list[list] = []
-    cur: list = []
-    pos = start = 0j
-    last_ctrl = None
-    last_cmd = ""
-    i = 0
-    cmd = None
-    while i < len(toks):
-        t = toks[i]
-        if isinstance(t, str):
-            cmd = t
-            i += 1
-            if cmd in "Zz":
-                if cur:
-                    if pos != start:
-                        cur.append(("L", (pos, start)))
-                    subpaths.append((cur, True))
-                    cur = []
-                pos = start
-                last_cmd = "Z"
-                continue
-        elif cmd is None or cmd in "Zz":
-            raise InputError(f"path data {d[:40]!r}: numbers before a command")
-        up = cmd.upper()
-        n = _ARGS[up]
-        args = toks[i:i + n]
-        if len(args) < n or any(isinstance(a, str) for a in args):
-            raise InputError(f"path data {d[:40]!r}: command {cmd!r} needs {n} numbers")
-        i += n
-        rel = cmd.islower()
-        base = pos if rel else 0j
-
-        def pt(k):
-            return complex(args[k], args[k + 1]) + base
-
-        if up == "M":
-            if cur:
-                subpaths.append((cur, False))
-                cur = []
-            pos = start = pt(0)
-            cmd = "l" if rel else "L"  # further pairs are lineto
-            last_ctrl = None
-            last_cmd = "M"
-            continue
-        if up == "L":
-            end = pt(0)
-            cur.append(("L", (pos, end)))
-        elif up == "H":
-            end = complex(args[0] + (pos.real if rel else 0), pos.imag)
-            cur.append(("L", (pos, end)))
-        elif up == "V":
-            end = complex(pos.real, args[0] + (pos.imag if rel else 0))
-            cur.append(("L", (pos, end)))
-        elif up == "C":
-            c1, c2, end = pt(0), pt(2), pt(4)
-            cur.append(("C", (pos, c1, c2, end)))
-            last_ctrl = c2
-        elif up == "S":
-            c1 = 2 * pos - last_ctrl if last_cmd in "CS" and last_ctrl is not None else pos
-            c2, end = pt(0), pt(2)
-            cur.append(("C", (pos, c1, c2, end)))
-            last_ctrl = c2
-        elif up == "Q":
-            c, end = pt(0), pt(2)
-            cur.append(("Q", (pos, c, end)))
-            last_ctrl = c
-        elif up == "T":
-            c = 2 * pos - last_ctrl if last_cmd in "QT" and last_ctrl is not None else pos
-            end = pt(0)
-            cur.append(("Q", (pos, c, end)))
-            last_ctrl = c
-        else:  # A
-            end = complex(args[5], args[6]) + base
-            cur.append(("A", (pos, end, (abs(args[0]), abs(args[1]), args[2], bool(args[3]), bool(args[4])))))
-        if up not in "CSQT":
-            last_ctrl = None
-        last_cmd = up
-        pos = end
-    if cur:
-        subpaths.append((cur, False))
-    return subpaths
+    out = []
+    for segs in _subpaths(d):
+        out.append(([_as_tuple(s) for s in segs], _closes(segs)))
+    return out
 
 
-def _arc_points(p0: complex, p1: complex, params, t: np.ndarray) -> np.ndarray:
-    """Points of an SVG arc at parameters ``t`` in [0, 1) (F.6.5: endpoint to centre)."""
-    rx, ry, phi_deg, large, sweep = params
-    if p0 == p1:
-        return np.full(t.shape, p0)
-    if rx == 0 or ry == 0:  # F.6.2: a zero radius makes a straight line
-        return p0 + (p1 - p0) * t
-    phi = np.radians(phi_deg)
-    rot = complex(np.cos(phi), np.sin(phi))
-    d = (p0 - p1) / 2 / rot
-    x1, y1 = d.real, d.imag
-    lam = (x1 / rx) ** 2 + (y1 / ry) ** 2
-    if lam > 1:  # F.6.6: radii too small are scaled up
-        rx, ry = rx * np.sqrt(lam), ry * np.sqrt(lam)
-    num = rx * rx * ry * ry - rx * rx * y1 * y1 - ry * ry * x1 * x1
-    den = rx * rx * y1 * y1 + ry * ry * x1 * x1
-    coef = np.sqrt(max(num, 0.0) / den) if den > 0 else 0.0
-    if large == sweep:
-        coef = -coef
-    cx, cy = coef * rx * y1 / ry, -coef * ry * x1 / rx
-    centre = complex(cx, cy) * rot + (p0 + p1) / 2
-    a0 = np.arctan2((y1 - cy) / ry, (x1 - cx) / rx)
-    a1 = np.arctan2((-y1 - cy) / ry, (-x1 - cx) / rx)
-    delta = a1 - a0
-    if sweep and delta < 0:
-        delta += 2 * np.pi
-    elif not sweep and delta > 0:
-        delta -= 2 * np.pi
-    ang = a0 + delta * t
-    return centre + rot * (rx * np.cos(ang) + 1j * ry * np.sin(ang))
+def _closes(segs, scale: float = 1.0) -> bool:
+    return abs(segs[-1].end - segs[0].start) <= 1e-9 * max(1.0, scale)
 
 
-_LETTERS = re.compile(r"[A-DF-Za-df-z]")
-_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+def _arc_points(arc: Arc, t: np.ndarray) -> np.ndarray:
+    """Points of an svgpathtools arc at parameters ``t`` in [0, 1), from its centre form
+    (centre, radii, start angle theta and sweep delta, F.6.5)."""
+    ang = np.radians(arc.theta + arc.delta * t)
+    return arc.center + arc.rot_matrix * (arc.radius.real * np.cos(ang) + 1j * arc.radius.imag * np.sin(ang))
 
 
-_SEPARATORS = str.maketrans({c: " " for c in "MmCcZz,"})
+def _arc_length(arc: Arc) -> float:
+    """An arc's length, for its share of the samples (its chord can be nearly zero for a whole
+    ellipse): a 16-chord polyline."""
+    return float(np.sum(np.abs(np.diff(_arc_points(arc, np.linspace(0.0, 1.0, 17))))))
 
 
-def _cubic_only(d: str):
-    """Control points (S, 4) of a path that is one ``M`` then cubics (``C`` or ``c``, implicit
-    repeats) and an optional ``Z``: what Inkscape and most tools write for smooth outlines.
-    ``None`` for anything else (the general reader takes it)."""
-    letters = _LETTERS.findall(d)
-    if len(letters) < 2 or letters[0] not in "Mm" or letters[1] not in "Cc":
-        return None
-    closed = letters[-1] in "Zz"
-    middle = letters[1:-1] if closed else letters[1:]
-    if any(c != letters[1] for c in middle) or (closed and not d.rstrip().endswith(letters[-1])):
-        return None
-    cut = d.index(letters[1])
-    head = _NUMBER.findall(d[:cut])
-    if len(head) != 2 or "_" in d:  # float() would read "1_0"; the general reader refuses it
-        return None
-    try:  # numbers apart by spaces or commas; compact forms ("1.5-2", ".5.5") go to the regex
-        body = np.array(d[cut:].translate(_SEPARATORS).split(), dtype=float)
-    except ValueError:
-        body = np.array(_NUMBER.findall(d[cut:]), dtype=float)
-    if not body.size or body.size % 6:
-        return None
-    start = complex(float(head[0]), float(head[1]))
-    xy = body.reshape(-1, 3, 2)
-    pts = xy[..., 0] + 1j * xy[..., 1]  # (S, 3): c1, c2, end
-    if letters[1] == "c":
-        # relative: each segment's points are offsets from the segment's start
-        ends = start + np.cumsum(pts[:, 2])
-        starts = np.concatenate([[start], ends[:-1]])
-        pts = pts + starts[:, None]
-    starts = np.concatenate([[start], pts[:-1, 2]])
-    return np.column_stack([starts, pts]), closed
-
-
-def _fast(ctrl: np.ndarray, closed: bool, density: int) -> list[tuple[np.ndarray, bool]]:
+def _sample(segs: list, density: int) -> np.ndarray:
+    """Every sample of one subpath, without its end point: a line gives its start, a curve
+    ``count`` points at t = j / count, its count in proportion to its length (at least 8)."""
+    rows = []  # cubic control points; lines and quadratics exactly as cubics
+    curve = []
+    quads, arcs = {}, []
+    for j, s in enumerate(segs):
+        kind = type(s)
+        if kind is CubicBezier:
+            rows.append((s.start, s.control1, s.control2, s.end))
+        elif kind is Line:
+            rows.append((s.start, s.start, s.end, s.end))
+        elif kind is QuadraticBezier:
+            a, c, b = s.start, s.control, s.end
+            rows.append((a, a + 2 * (c - a) / 3, b + 2 * (c - b) / 3, b))
+            quads[j] = abs(c - a) + abs(b - c)  # its own control polygon, not the cubic's
+        else:
+            rows.append((s.start,) * 4)
+            arcs.append(j)
+        curve.append(kind is not Line)
+    ctrl = np.array(rows, dtype=complex)
     lengths = np.abs(np.diff(ctrl, axis=1)).sum(axis=1)
-    end, first = ctrl[-1, 3], ctrl[0, 0]
-    gap = closed and end != first  # Z draws a straight closing segment (as the general reader)
-    total = (float(lengths.sum()) + (abs(first - end) if gap else 0.0)) or 1.0
-    counts = np.clip(np.ceil(density * lengths / total), 8, 4 * density).astype(int)
+    for j, n in quads.items():
+        lengths[j] = n
+    for j in arcs:
+        lengths[j] = _arc_length(segs[j])
+    total = float(lengths.sum()) or 1.0
+    counts = np.where(curve, np.clip(np.ceil(density * lengths / total), 8, 4 * density), 1).astype(int)
     # every sample of every segment at once: its segment and its parameter t = j / count
-    seg = np.repeat(np.arange(len(ctrl)), counts)
+    seg = np.repeat(np.arange(len(rows)), counts)
     t = (np.arange(seg.size) - np.repeat(np.cumsum(counts) - counts, counts)) / counts[seg]
     u = 1 - t
     c = ctrl[seg]
     z = u * u * (u * c[:, 0] + 3 * t * c[:, 1]) + t * t * (3 * u * c[:, 2] + t * c[:, 3])
-    if gap:
-        z = np.append(z, end)
-    if not np.all(np.isfinite(z)):
-        raise InputError("path data gives NaN or infinite coordinates")
-    if not closed:
-        closed = abs(end - first) <= 1e-9 * max(1.0, float(np.max(np.abs(z))))
-    if not closed:
-        z = np.append(z, end)
-    return [(z, bool(closed))]
+    for j in arcs:
+        at = seg == j
+        z[at] = _arc_points(segs[j], t[at])
+    return z
 
 
 def polylines(d: str, density: int = 1024) -> list[tuple[np.ndarray, bool]]:
     """Dense polylines of each subpath: ``(points (M,), closed)``; see :func:`parse`.
 
-    Curved segments get samples in proportion to their control-polygon length (at least 8).
+    Curved segments get samples in proportion to their control-polygon length (at least 8);
+    a closed subpath's points do not repeat its start at the end.
     """
-    quick = _cubic_only(d)
-    if quick is not None:
-        return _fast(*quick, density)
     out = []
-    for segs, closed in parse(d):
-        lengths = [_ctrl_length(s) for s in segs]
-        total = sum(lengths) or 1.0
-        counts = [1 if s[0] == "L" else int(min(max(np.ceil(density * n / total), 8), 4 * density))
-                  for s, n in zip(segs, lengths)]
-        pieces: list = [None] * len(segs)
-        cubic = [j for j, s in enumerate(segs) if s[0] in "CQ"]
-        for j, s in enumerate(segs):
-            if s[0] == "L":
-                pieces[j] = np.array([s[1][0]])
-            elif s[0] == "A":
-                pieces[j] = _arc_points(s[1][0], s[1][1], s[1][2], np.arange(counts[j]) / counts[j])
-        for k in sorted({int(counts[j]) for j in cubic}):
-            group = [j for j in cubic if counts[j] == k]
-            ctrl = np.array([_as_cubic(segs[j]) for j in group])  # (G, 4)
-            t = (np.arange(k) / k)[:, None]
-            basis = np.hstack([(1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t**2 * (1 - t), t**3])
-            pts = ctrl @ basis.T  # (G, k)
-            for j, row in zip(group, pts):
-                pieces[j] = row
-        if not pieces:
-            continue
-        z = np.concatenate(pieces)
+    for segs in _subpaths(d):
+        z = _sample(segs, density)
         if not np.all(np.isfinite(z)):
             raise InputError("path data gives NaN or infinite coordinates")
-        end = segs[-1][1][1] if segs[-1][0] == "A" else segs[-1][1][-1]
+        closed = _closes(segs, float(np.max(np.abs(z))))
         if not closed:
-            closed = abs(end - segs[0][1][0]) <= 1e-9 * max(1.0, float(np.max(np.abs(z))))
-        if not closed:
-            z = np.append(z, end)
-        out.append((z, bool(closed)))
+            z = np.append(z, segs[-1].end)
+        out.append((z, closed))
     return out
-
-
-def _ctrl_length(seg) -> float:
-    """A segment's length, for its share of the samples: the control polygon of a curve (at least
-    its length), the arc itself for an arc (its chord can be nearly zero for a whole ellipse)."""
-    kind, p = seg
-    if kind == "A":
-        pts = _arc_points(p[0], p[1], p[2], np.linspace(0.0, 1.0, 17))
-        return float(np.sum(np.abs(np.diff(pts))))
-    return sum(abs(b - a) for a, b in zip(p[:-1], p[1:]))
-
-
-def _as_cubic(seg) -> tuple:
-    kind, p = seg
-    if kind == "C":
-        return p
-    a, c, b = p  # quadratic as an exact cubic
-    return (a, a + 2 * (c - a) / 3, b + 2 * (c - b) / 3, b)

@@ -1,6 +1,9 @@
-"""The path-data reader against svgpathtools as an oracle, on random valid path data."""
+"""How the path-data reader uses svgpathtools: its segments sampled in numpy must lie on the curves
+svgpathtools itself evaluates (``Segment.point``), on random valid path data; and what svgpathtools
+reads (or refuses) comes out as our subpaths and our one-line errors."""
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, example, given, reject, settings
 from hypothesis import strategies as st
 
@@ -58,8 +61,8 @@ def oracle(d):
 # its length, not its chord
 @example("M0.0,0.0 H0.0 C0.0,0.0 18.0,0.0 0.0,0.0 S0.0,0.0 0.0,0.0 L-12.0,12.0 A6.0,2.0 0 1 0 -12.0,11.0 L11.0,0.0")
 def test_matches_svgpathtools(d):
+    ref = oracle(d)  # first: it rejects what svgpathtools cannot read (we refuse it too)
     ours = polylines(d)
-    ref = oracle(d)
     ours = [z for z, _ in ours if np.ptp(np.abs(z - z[0])) > 1e-9]
     ref = [z for z in ref if np.ptp(np.abs(z - z[0])) > 1e-9]
     assert len(ours) == len(ref)
@@ -77,25 +80,51 @@ def test_smooth_commands_reflect_the_previous_control_point():
     assert segs[1][1][1] == complex(15, -5)
 
 
-@settings(max_examples=100, deadline=None, suppress_health_check=list(HealthCheck))
-@given(st.lists(st.tuples(num, num, num, num, num, num), min_size=1, max_size=10), num, num,
-       st.booleans(), st.booleans(), st.booleans(), st.booleans())
-def test_fast_cubic_path_equals_the_general_reader(segs, x, y, relative, repeat, close, compact):
-    import svgretarget.io.pathdata as P
+def test_arc_flags_without_separators():
+    # issue 12, fault 1: "1090 0" is large-arc 1, sweep 0, then x=90, y=0 (Adwaita writes it)
+    (z, closed), = polylines("M10 50a40 40 0 1090 0z")
+    assert closed
+    (segs, _), = parse("M10 50a40 40 0 1090 0z")
+    assert segs[0][0] == "A" and segs[0][1][1] == complex(100, 50)
+    assert segs[0][1][2][3:] == (True, False)
+    # the large arc of a 45-radius circle (radii scaled up to reach the end, F.6.6) runs below
+    assert np.isclose(z.imag.max(), 95, atol=0.05) and np.isclose(z.imag.min(), 50)
 
-    c = "c" if relative else "C"
-    body = (" " if repeat else f" {c}").join(" ".join(f"{v:g}" for v in s) for s in segs)
-    if compact:  # "1-2": no separator before a minus sign, as minifiers write
-        body = body.replace(" -", "-")
-    d = f"{'m' if relative else 'M'}{x:g},{y:g} {c}{body}{' Z' if close else ''}"
-    assert P._cubic_only(d) is not None
-    fast = P.polylines(d)
-    saved = P._cubic_only
-    try:
-        P._cubic_only = lambda _: None
-        general = P.polylines(d)
-    finally:
-        P._cubic_only = saved
-    assert len(fast) == len(general)
-    for (a, ca), (b, cb) in zip(fast, general):
-        assert ca == cb and np.allclose(a, b, atol=1e-9)
+
+@pytest.mark.parametrize("d, sizes", [
+    # a subpath that starts where the last one ended is a subpath of its own
+    ("M0,0 L10,0 L10,10 Z M0,0 L-10,0 L-10,-10 Z", [(3, True), (3, True)]),
+    # commands after a Z start a new subpath at the closed one's start; a lone moveto draws nothing
+    ("M0,0 L10,0 L10,10 Z L5,5 L0,5 Z m1,1 M3,3 l1,0 l0,1z", [(3, True), (3, True), (3, True)]),
+    # a relative moveto after a Z is relative to the closed subpath's start
+    ("M1,1 m1,1 l1,0 l0,1 z m1,1 l1,1", [(3, True), (2, False)]),
+])
+def test_subpaths(d, sizes):
+    got = polylines(d)
+    assert [(len(z), c) for z, c in got] == sizes
+    if d.startswith("M1,1"):
+        assert got[0][0][0] == complex(2, 2) and np.allclose(got[1][0], [3 + 3j, 4 + 4j])
+
+
+@pytest.mark.parametrize("d, says", [
+    ("M0,0 L1_0,2", "unexpected '_'"),  # svgpathtools would skip the _ and read 1, 0, 2
+    ("M0,0 Lx", "unexpected 'x'"),
+    ("M0,0 L1", "expects 2 values"),
+    ("10,10 L1,1", "Unallowed implicit command"),
+    ("M0,0 A5,5 0 1 0 0,0", "an arc whose ends coincide"),
+])
+def test_errors_are_one_line_input_errors(d, says):
+    from svgretarget.errors import InputError
+
+    with pytest.raises(InputError) as info:
+        polylines(d)
+    assert says in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_zero_radius_arc_is_a_line_and_warns_nothing():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        (z, closed), = polylines("M0,0 A0,5 0 0 1 10,0")
+    assert not closed and np.allclose(z, [0, 10])
