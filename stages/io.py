@@ -19,7 +19,7 @@ from svgretarget.errors import InputError
 from svgretarget import __version__
 from svgretarget.io import manifest, motion, svgread
 from svgretarget.io.provenance import capture_digest, output_digest
-from svgretarget.io.svgout import (FrameTemplate, OutPart, animation_pieces, atomic_write, layered_frame,
+from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, OutPart, animation_pieces, atomic_write,
                                    layered_shell, metadata, with_path_data)
 from svgretarget.pipeline import (BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, output_steps, row_batches, settings,
                                   split_capture)
@@ -265,7 +265,7 @@ class Write:
         out = job.spec.output
         prec = self.config.precision
         _, labels = frame_ids(job)
-        first = template = None
+        first = template = layer = None
         values: list = []
         layers = files.enter_context(open(os.path.join(tmp, "layers"), "w+", encoding="utf-8")) if out.layered else None
         pending: collections.deque = collections.deque()
@@ -283,6 +283,7 @@ class Write:
                         parts = with_path_data(parts, prec)
                         if first is None:
                             first, template = parts, FrameTemplate(job.page, parts, meta)
+                            layer = LayerTemplate(parts) if layers else None
                             values = [files.enter_context(open(os.path.join(tmp, f"values-{j}"), "w+",
                                                                encoding="utf-8"))
                                       for j in range(len(parts))] if out.animation else []
@@ -296,7 +297,7 @@ class Write:
                         for fh, p in zip(values, parts):
                             fh.write(p.d if i == 0 else ";" + p.d)
                         if layers:
-                            layers.write(layered_frame(parts, labels[i], i, prec))
+                            layers.write(layer.fill([p.d for p in parts], labels[i], i))
                         job.tick("write", i + 1, state.rows)
                 while pending:
                     done.add(pending[0][0], pending.popleft()[1].result())

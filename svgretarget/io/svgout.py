@@ -111,7 +111,8 @@ def atomic_write(path: str, text) -> str:
 
 
 def _escape(text: str) -> str:
-    """An attribute value as XML writes it (XML 1.0 section 3.3.3: line ends kept as references)."""
+    """An attribute value as ElementTree (and so svgwrite) writes it (XML 1.0 section 3.3.3: line
+    ends kept as references): for the frame labels filled into the layered file's slots."""
     for a, b in (("&", "&amp;"), ("<", "&lt;"), (">", "&gt;"), ('"', "&quot;"), ("\r", "&#13;"),
                  ("\n", "&#10;"), ("\t", "&#09;")):
         if a in text:
@@ -119,29 +120,24 @@ def _escape(text: str) -> str:
     return text
 
 
-def element(tag: str, attrs: dict, children: str = "", close: bool = False) -> str:
-    """One element, attributes in name order and empty ones left out (as svgwrite writes them)."""
-    text = "".join(f' {k}="{_escape(str(v))}"' for k, v in sorted(attrs.items()) if v is not None and str(v) != "")
-    if children or close:
-        return f"<{tag}{text}>{children}</{tag}>"
-    return f"<{tag}{text} />"
+def _drawing(page: Page, extra: dict | None = None):
+    """An svgwrite drawing of the page: its size (without both sizes, the SVG 1.1 defaults of
+    section 5.1.2, written out) and viewBox."""
+    import svgwrite
 
-
-def _root(page: Page, extra: dict | None = None) -> dict:
-    attrs = {"baseProfile": "full", "version": "1.1", "xmlns": "http://www.w3.org/2000/svg",
-             "xmlns:ev": "http://www.w3.org/2001/xml-events", "xmlns:xlink": "http://www.w3.org/1999/xlink"}
-    # without both sizes, the SVG 1.1 defaults (section 5.1.2), written out
     sized = page.width is not None and page.height is not None
-    attrs.update(width=page.width if sized else "100%", height=page.height if sized else "100%")
+    dwg = svgwrite.Drawing(size=(page.width, page.height) if sized else ("100%", "100%"), profile="full",
+                           debug=False)
     if page.viewbox:
-        attrs["viewBox"] = page.viewbox
-    attrs.update(extra or {})
-    return attrs
+        dwg.attribs["viewBox"] = page.viewbox
+    dwg.attribs.update(extra or {})
+    return dwg
 
 
-def _document(page: Page, body: str, meta: str | None, extra: dict | None = None) -> str:
-    """A whole SVG document: the ``<svg>`` root, the metadata first, then ``body``."""
-    return element("svg", _root(page, extra), (meta or "") + body, close=True) + "\n"
+def _text(dwg, meta: str | None, body: str = "") -> str:
+    """The drawing's text, its ``<metadata>`` (and ``body``) first in place of svgwrite's empty
+    ``<defs />``."""
+    return dwg.tostring().replace("<defs />", (meta or "") + body, 1) + "\n"
 
 
 def metadata(version: str, digest: str) -> str:
@@ -150,17 +146,14 @@ def metadata(version: str, digest: str) -> str:
             f'job="{digest}" /></metadata>')
 
 
-def _path(part: OutPart, d: str, id_: str, label: bool = False, children: str = "") -> str:
-    attrs = {"d": d, "id": id_}
+def _path(dwg, part: OutPart, d: str, id_: str, label: bool = False):
+    """An svgwrite ``<path>`` of a part (svgwrite writes attributes in name order and leaves
+    empty ones out)."""
+    el = dwg.path(d=d, id=id_)
     if label:  # ids must be unique per file; Inkscape's Objects panel shows the part's name
-        attrs["inkscape:label"] = part.label
-    attrs.update(dict(part.style))
-    return element("path", attrs, children)
-
-
-def _paths(parts: list[OutPart], precision: int, suffix: str = "", label: bool = False) -> str:
-    return "".join(_path(p, p.d or path_data(p.contours, precision, p.closed), p.label + suffix, label)
-                   for p in parts)
+        el.attribs["inkscape:label"] = part.label
+    el.attribs.update(dict(part.style))
+    return el
 
 
 _SLOT = re.compile(r"@@svgretarget-slot-(\d+)@@")
@@ -183,12 +176,14 @@ def _fill(pieces: list, values) -> list[str]:
 
 
 class FrameTemplate:
-    """The SVG of one output frame, made once with a slot for each path's data; every frame of a
-    job then only fills the slots (all frames share page, parts and styles)."""
+    """The SVG of one output frame, built once by svgwrite with a slot for each path's data;
+    every frame of a job then only fills the slots (all frames share page, parts and styles)."""
 
     def __init__(self, page: Page, parts: list[OutPart], meta: str | None = None):
-        slots = [OutPart(p.label, (), p.style, p.closed, _slot(i)) for i, p in enumerate(parts)]
-        self.pieces = _pieces(_document(page, _paths(slots, 0), meta))
+        dwg = _drawing(page)
+        for i, p in enumerate(parts):
+            dwg.add(_path(dwg, p, _slot(i), p.label))
+        self.pieces = _pieces(_text(dwg, meta))
 
     def fill(self, data: list[str]) -> str:
         """The frame's text, given each part's path data."""
@@ -204,18 +199,39 @@ def frame_svg(page: Page, parts: list[OutPart], precision: int = 3, meta: str | 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 
 
+class LayerTemplate:
+    """One frame of the layered file, an Inkscape layer (``<g inkscape:groupmode="layer">``)
+    labelled like the source frame and hidden unless it is the first: built once by svgwrite
+    with slots for the frame's number, its label and each path's data."""
+
+    def __init__(self, parts: list[OutPart]):
+        import svgwrite
+
+        dwg = svgwrite.Drawing(profile="full", debug=False)
+        self.pieces = []
+        for first in (True, False):
+            g = dwg.g(id=f"frame-{_slot(0)}")
+            g.attribs.update({"inkscape:groupmode": "layer", "inkscape:label": _slot(1)})
+            if not first:
+                g.attribs["style"] = "display:none"
+            for j, p in enumerate(parts):
+                g.add(_path(dwg, p, _slot(j + 2), f"{p.label}-{_slot(0)}", label=True))
+            self.pieces.append(_pieces(g.tostring()))
+
+    def fill(self, data: list[str], label: str, index: int) -> str:
+        """Layer ``index`` (0-based), given each part's path data."""
+        return "".join(_fill(self.pieces[index > 0], [f"{index + 1:04d}", _escape(label)] + list(data)))
+
+
 def layered_frame(parts: list[OutPart], label: str, index: int, precision: int = 3) -> str:
-    """One frame of the layered file: an Inkscape layer (``<g inkscape:groupmode="layer">``)
-    labelled like the source frame, hidden unless it is the first (``index`` 0)."""
-    attrs = {"id": f"frame-{index + 1:04d}", "inkscape:groupmode": "layer", "inkscape:label": label}
-    if index:
-        attrs["style"] = "display:none"
-    return element("g", attrs, _paths(parts, precision, f"-{index + 1:04d}", label=True))
+    """One frame of the layered file (see :class:`LayerTemplate`, which a job builds once)."""
+    return LayerTemplate(parts).fill([p.d or path_data(p.contours, precision, p.closed) for p in parts], label,
+                                     index)
 
 
 def layered_shell(page: Page, meta: str | None = None) -> tuple[str, str]:
     """The layered file around its layers: ``(text before, text after)``."""
-    head, _, tail = _pieces(_document(page, _slot(0), meta, {"xmlns:inkscape": INKSCAPE_NS}))
+    head, _, tail = _pieces(_text(_drawing(page, {"xmlns:inkscape": INKSCAPE_NS}), meta, _slot(0)))
     return head, tail
 
 
@@ -224,7 +240,8 @@ def layered_svg(page: Page, frames: list[list[OutPart]], labels: list[str], prec
     """One Inkscape file, a layer per frame labelled like the source frame, all but the first
     hidden."""
     head, tail = layered_shell(page, meta)
-    return head + "".join(layered_frame(parts, label, i, precision)
+    layer = LayerTemplate(frames[0]) if frames else None
+    return head + "".join(layer.fill([p.d or path_data(p.contours, precision, p.closed) for p in parts], label, i)
                           for i, (parts, label) in enumerate(zip(frames, labels))) + tail
 
 
@@ -248,14 +265,15 @@ def animation_pieces(page: Page, first: list[OutPart], count: int, fps: float, p
     """
     dur = f"{_num(count / fps, 6)}s"
     times = key_times(count, interpolate)
-    body = []
+    dwg = _drawing(page)
     for j, part in enumerate(first):
-        anim = element("animate", {"attributeName": "d", "dur": dur, "repeatCount": "indefinite",
-                                   "values": _slot(j), "keyTimes": times,
-                                   "calcMode": "linear" if interpolate else "discrete"})
-        body.append(_path(part, part.d or path_data(part.contours, precision, part.closed), part.label,
-                          children=anim))
-    return _pieces(_document(page, "".join(body), meta))
+        el = _path(dwg, part, part.d or path_data(part.contours, precision, part.closed), part.label)
+        anim = dwg.animate(attributeName="d", repeatCount="indefinite")
+        anim.attribs.update({"dur": dur, "values": _slot(j), "keyTimes": times,
+                             "calcMode": "linear" if interpolate else "discrete"})
+        el.add(anim)
+        dwg.add(el)
+    return _pieces(_text(dwg, meta))
 
 
 def animation_svg(page: Page, frames: list[list[OutPart]], fps: float, precision: int = 3,

@@ -1,11 +1,9 @@
-"""The SVG writer against svgwrite as an oracle: the same documents, byte for byte.
-
-svgretarget writes its few elements itself (importing svgwrite costs about 0.15 s a process:
-it builds its validators' grammars); svgwrite stays the reference for what they must look like.
-"""
+"""How the writer uses svgwrite: svgwrite builds each job's templates once (with slots for the
+path data, the frame numbers and labels), and every frame only fills the slots. Filled templates
+must give, byte for byte, the documents svgwrite builds element by element with the real values
+(escaping of labels and styles included)."""
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -13,7 +11,7 @@ from svgretarget.io.svgout import (INKSCAPE_NS, OutPart, animation_svg, frame_sv
                                    with_path_data)
 from svgretarget.io.svgread import Page
 
-svgwrite = pytest.importorskip("svgwrite")
+import svgwrite
 
 text = st.text(st.characters(blacklist_categories=("Cs", "Cc"), blacklist_characters="@") | st.sampled_from("&<>\"'\t\n\r"),
                min_size=1, max_size=12)
@@ -83,7 +81,7 @@ def oracle_animation(page, frames, fps, interpolate, meta, times):
        frame_labels=st.lists(text, min_size=4, max_size=4),
        size=st.booleans(), viewbox=st.booleans(), meta=st.booleans(), interpolate=st.booleans(),
        seed=st.integers(0, 2**16))
-def test_writer_matches_svgwrite(labels, styles, frame_labels, size, viewbox, meta, interpolate, seed):
+def test_filled_templates_match_svgwrite_built_whole(labels, styles, frame_labels, size, viewbox, meta, interpolate, seed):
     rng = np.random.default_rng(seed)
     page = Page("200" if size else None, "100.5" if size else None, "0 0 200 100" if viewbox else None)
     frames = []
