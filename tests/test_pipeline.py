@@ -272,3 +272,30 @@ def test_a_long_motion_applied_in_batches_gives_the_bytes_of_the_run(hop):
     del a["motion.json"]
     assert a.keys() == b.keys() and len(a) == 288 + 2
     assert all(a[k] == b[k] for k in a)
+
+
+def _fake_distribution(folder, name, stages):
+    """An installed distribution (a ``.dist-info`` folder) exporting ``stages`` {name: value}."""
+    info = folder / f"{name.replace('-', '_')}-1.0.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[svgretarget.stages]\n" + "".join(f"{k} = {v}\n" for k, v in stages.items()))
+
+
+def test_two_distributions_exporting_one_stage_name_are_refused_naming_both(tmp_path, monkeypatch):
+    _fake_distribution(tmp_path, "blur-one", {"blur": "blur_one:Blur"})
+    _fake_distribution(tmp_path, "blur-two", {"blur": "blur_two:Blur", "sharpen": "blur_two:Sharpen"})
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(StageError) as info:
+        StageRegistry.installed()
+    msg = str(info.value)
+    assert "'blur'" in msg and "blur-one 1.0" in msg and "blur-two 1.0" in msg
+    assert "blur_one:Blur" in msg and "blur_two:Blur" in msg and "sharpen" not in msg
+
+
+def test_one_distribution_found_twice_on_the_path_is_no_clash(tmp_path, monkeypatch):
+    _fake_distribution(tmp_path / "a", "blur-one", {"blur": "blur_one:Blur"})
+    _fake_distribution(tmp_path / "b", "blur_one", {"blur": "blur_one:Blur"})
+    monkeypatch.syspath_prepend(str(tmp_path / "a"))
+    monkeypatch.syspath_prepend(str(tmp_path / "b"))
+    assert "blur" in StageRegistry.installed().names()

@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import inspect
+import re
 import time
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -138,8 +139,25 @@ class StageRegistry:
 
     @classmethod
     def installed(cls) -> "StageRegistry":
-        eps = metadata.entry_points(group=GROUP)
-        return cls({ep.name: ep for ep in sorted(eps, key=lambda e: e.name)})
+        """The stages of every installed distribution's ``svgretarget.stages`` entry points.
+
+        Raises
+        ------
+        StageError
+            When two distributions export the same stage name (as pluggy's ``register`` refuses a
+            name already taken): one would silently replace the other.
+        """
+        entries: dict[str, Any] = {}
+        clashes = []
+        for ep in sorted(metadata.entry_points(group=GROUP), key=lambda e: (e.name, _dist_name(e))):
+            if ep.name in entries and _dist_name(entries[ep.name]) != _dist_name(ep):
+                first = entries[ep.name]
+                clashes.append(f"stage {ep.name!r} is exported by two distributions: {_owner(first)} "
+                               f"({first.value}) and {_owner(ep)} ({ep.value})")
+            entries.setdefault(ep.name, ep)
+        if clashes:
+            raise StageError("; ".join(clashes) + "; uninstall one of them or rename its entry point")
+        return cls(entries)
 
     def names(self) -> list[str]:
         return sorted(self._entries)
@@ -182,6 +200,17 @@ class StageRegistry:
                              "(or give package.module:Class)")
         self._loaded[name] = validate_stage(obj, where)
         return self._loaded[name]
+
+
+def _dist_name(ep) -> str:
+    dist = getattr(ep, "dist", None)
+    # PEP 503 names: "svgretarget_smooth" and "SVGRetarget-Smooth" are one distribution
+    return "" if dist is None else re.sub(r"[-_.]+", "-", dist.name).lower()
+
+
+def _owner(ep) -> str:
+    dist = getattr(ep, "dist", None)
+    return "an unknown distribution" if dist is None else f"{dist.name} {dist.version}"
 
 
 def check_order(spec, registry: StageRegistry, source: str | None = None) -> None:
