@@ -21,8 +21,8 @@ from svgretarget.io import manifest, motion, svgread
 from svgretarget.io.provenance import capture_digest, output_digest
 from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, OutPart, animation_pieces, atomic_write,
                                    layered_shell, metadata, with_path_data)
-from svgretarget.pipeline import (BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, output_steps, row_batches, settings,
-                                  split_capture)
+from svgretarget.pipeline import (BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, StageRegistry, output_steps, row_batches,
+                                  settings, split_capture)
 
 
 @dataclass(frozen=True)
@@ -112,9 +112,25 @@ def output_parts(layout, frame: int, polygons=None, curves: list | None = None) 
     return parts
 
 
-def capture_digest_of(spec) -> str:
-    """Digest of a job's capture: source files and the options of every stage up to the weights."""
-    before, _ = split_capture(spec)
+def planning_registry(spec, registry: StageRegistry | None = None) -> StageRegistry:
+    """The registry to plan a job with: the caller's; else the stage classes the spec's steps were
+    validated against (a caller's registry may hold stages registered in code, not installed),
+    the installed stages for steps made by hand."""
+    if registry is not None:
+        return registry
+    resolved = {s.use: s.stage for s in spec.pipeline if getattr(s, "stage", None) is not None}
+    if not resolved:
+        return StageRegistry.installed()
+    if len(resolved) < len({s.use for s in spec.pipeline}):
+        installed = StageRegistry.installed()
+        resolved = {s.use: resolved.get(s.use) or installed.get(s.use) for s in spec.pipeline}
+    return StageRegistry(resolved)
+
+
+def capture_digest_of(spec, registry: StageRegistry | None = None) -> str:
+    """Digest of a job's capture: source files and the options of every stage up to the weights.
+    ``registry`` says which stages provide the weights (see :func:`planning_registry`)."""
+    before, _ = split_capture(spec, planning_registry(spec, registry))
     return capture_digest(spec.source.keys, spec.source.frames,
                           settings(before) + [f"parts={spec.source.parts!r}"])
 
@@ -126,12 +142,12 @@ def frame_ids(job: Job) -> tuple[tuple, tuple]:
     return numbers, labels
 
 
-def motion_of(job: Job) -> motion.Motion:
-    """The captured motion of a job, ready to save."""
+def motion_of(job: Job, registry: StageRegistry | None = None) -> motion.Motion:
+    """The captured motion of a job, ready to save (``registry``: see :func:`capture_digest_of`)."""
     numbers, labels = frame_ids(job)
     keys = tuple(d.label for d in job.source_keys.layers) if job.source_keys else job.key_labels
     return motion.Motion(job.fit, keys, labels, numbers, job.page,
-                         job.capture_digest or capture_digest_of(job.spec), job.target_desc.shape[-1]
+                         job.capture_digest or capture_digest_of(job.spec, registry), job.target_desc.shape[-1]
                          if job.target_desc is not None else job.frame_desc.shape[-1])
 
 
@@ -310,11 +326,13 @@ class Write:
                 raise
         return first, values, layers
 
-    def digest(self, job: Job) -> str:
-        """The job digest written into every output's metadata."""
+    def digest(self, job: Job, registry: StageRegistry | None = None) -> str:
+        """The job digest written into every output's metadata. The stages are those the job's
+        spec was validated against, or ``registry``'s (see :func:`planning_registry`)."""
         extra = [f"fps={job.spec.output.fps!r}"]
-        return output_digest(job.capture_digest or capture_digest_of(job.spec), job.spec.target.keys,
-                             settings(output_steps(job.spec)) + extra)
+        registry = planning_registry(job.spec, registry)
+        return output_digest(job.capture_digest or capture_digest_of(job.spec, registry), job.spec.target.keys,
+                             settings(output_steps(job.spec, registry)) + extra)
 
 
 @dataclass

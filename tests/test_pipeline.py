@@ -299,3 +299,32 @@ def test_one_distribution_found_twice_on_the_path_is_no_clash(tmp_path, monkeypa
     monkeypatch.syspath_prepend(str(tmp_path / "a"))
     monkeypatch.syspath_prepend(str(tmp_path / "b"))
     assert "blur" in StageRegistry.installed().names()
+
+
+def test_digests_use_the_registry_the_caller_passed_in(hop):
+    # a weights stage registered in code, not installed: the digests must plan with the caller's
+    # registry (they asked the installed one and said "unknown stage 'mine'")
+    from svgretarget.config import parse_job
+    from svgretarget.pipeline import Job, run
+    from svgretarget.stages.io import Write, capture_digest_of
+
+    installed = StageRegistry.installed()
+
+    class Mine(installed.get("multiscale")):
+        name = "mine"
+
+    registry = StageRegistry({**{n: installed.get(n) for n in installed.names()}, "mine": Mine})
+    data = {"source": {"keys": "source_keys.svg", "frames": "source_frames.svg"},
+            "target": {"keys": "target_keys.svg"}, "output": {"animation": "out/anim.svg"},
+            "pipeline": ["load", "sample", "register", "fourier", "mine", "retarget", "write"]}
+    spec = parse_job(data, str(hop), "test", registry)
+    builtin = parse_job({**data, "pipeline": [s if s != "mine" else "multiscale" for s in data["pipeline"]]},
+                        str(hop), "test")
+    job = run(spec, registry)  # the write stage's digest
+    assert job.written == (str(hop / "out" / "anim.svg"),)
+    write = Write(spec.pipeline[-1].config)
+    assert write.digest(Job(spec=spec)) in (hop / "out" / "anim.svg").read_text()
+    assert write.digest(Job(spec=spec)) == write.digest(Job(spec=spec), registry)
+    digest = capture_digest_of(spec, registry)
+    assert digest.startswith("sha256:") and digest == capture_digest_of(spec)  # the spec's own stages
+    assert digest != capture_digest_of(builtin)  # the stage's name counts

@@ -50,8 +50,9 @@ def capture_retarget(source_keys, frames, target_keys, stages=CAPTURE_STAGES, op
     errors: list[str] = []
     steps = []
     for i, name in enumerate(stages):
-        cfg = build(registry.get(name).Config, options.get(name, {}), f"pipeline[{i}].with", errors)
-        steps.append(StageSpec(name, cfg))
+        cls = registry.get(name)
+        cfg = build(cls.Config, options.get(name, {}), f"pipeline[{i}].with", errors)
+        steps.append(StageSpec(name, cfg, cls))
     if errors:
         raise ConfigError(errors)
     spec = JobSpec(SourceSpec("<memory>", "<memory>"), TargetSpec("<memory>"), OutputSpec(), tuple(steps))
@@ -62,8 +63,11 @@ def capture_retarget(source_keys, frames, target_keys, stages=CAPTURE_STAGES, op
     return run_from(job, registry)
 
 
-def capture(spec: JobSpec, out: str, progress=None):
+def capture(spec: JobSpec, out: str, progress=None, registry: StageRegistry | None = None):
     """Run a job's capture stages (up to the weights) and save the motion to ``out``.
+
+    ``registry`` resolves the stages (default: the installed ones, or those ``spec`` was validated
+    against).
 
     Returns
     -------
@@ -76,14 +80,15 @@ def capture(spec: JobSpec, out: str, progress=None):
     from .io.svgout import atomic_write
     from .pipeline import split_capture
 
-    path = os.path.abspath(out)
-    before, _ = split_capture(spec)
-    manifest.check([path], spec.force)
-    job = run_from(Job(spec=dataclasses.replace(spec, pipeline=before), progress=progress),
-                   keep=("fit", "frame_numbers", "frame_labels"))
-    from svgretarget.stages.io import motion_of
+    from svgretarget.stages.io import motion_of, planning_registry
 
-    text = motion.to_json(motion_of(job))
+    path = os.path.abspath(out)
+    registry = planning_registry(spec, registry)
+    before, _ = split_capture(spec, registry)
+    manifest.check([path], spec.force)
+    job = run_from(Job(spec=dataclasses.replace(spec, pipeline=before), progress=progress), registry,
+                   keep=("fit", "frame_numbers", "frame_labels"))
+    text = motion.to_json(motion_of(job, registry))
     atomic_write(path, text)
     manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
     return job

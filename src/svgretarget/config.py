@@ -187,10 +187,13 @@ class OutputSpec:
 
 @dataclass(frozen=True)
 class StageSpec:
-    """One pipeline step: the stage's name or ``module:Class``, and its validated config."""
+    """One pipeline step: the stage's name or ``module:Class``, its validated config, and the stage
+    class it was validated against (from the caller's registry; ``None`` for a step made by hand).
+    The class takes no part in comparisons or digests."""
 
     use: str
     config: Any
+    stage: Any = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -272,7 +275,7 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
             errors.append(f"{path}.use: {exc}")
             continue
         cfg = build(stage_cls.Config, item.get("with") or {}, f"{path}.with", errors)
-        steps.append(StageSpec(str(item["use"]), cfg))
+        steps.append(StageSpec(str(item["use"]), cfg, stage_cls))
     if errors:
         raise ConfigError(errors, source)
     base = os.path.abspath(base_dir)
