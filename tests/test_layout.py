@@ -17,3 +17,11 @@ def test_python_run_from_the_repository_root_finds_the_stages(root):
     # the root
     assert os.path.dirname(res.stdout.strip()) != os.path.join(root, "svgretarget")
     assert not os.path.exists(os.path.join(root, "svgretarget", "__init__.py"))
+
+
+def test_pytest_runs_the_docstring_examples(root):
+    # the package's doctests are part of the suite (pytest's --doctest-modules, from pyproject)
+    res = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-p", "no:cacheprovider",
+                          os.path.join("src", "svgretarget", "core", "contour.py")],
+                         cwd=root, capture_output=True, text=True)
+    assert "contour.py::svgretarget.core.contour.resample" in res.stdout, res.stdout + res.stderr

@@ -105,8 +105,8 @@ def resample(points: np.ndarray, n: int) -> np.ndarray:
     --------
     >>> import numpy as np
     >>> square = np.array([0, 1, 1 + 1j, 1j])
-    >>> np.round(resample(square, 8), 3)
-    array([0. +0.j , 0.5+0.j , 1. +0.j , 1. +0.5j, 1. +1.j , 0.5+1.j , 0. +1.j , 0. +0.5j])
+    >>> resample(square, 8).round(3).tolist()
+    [0j, (0.5+0j), (1+0j), (1+0.5j), (1+1j), (0.5+1j), 1j, 0.5j]
     """
     return resample_at(points, np.arange(n) / n)
 
