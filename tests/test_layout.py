@@ -7,7 +7,7 @@ import sys
 
 
 def test_python_run_from_the_repository_root_finds_the_stages(root):
-    code = ("import svgretarget, svgretarget.stages.io, svgretarget.stages.capture; "
+    code = ("import svgretarget, svgretarget.stages.write, svgretarget.stages.capture; "
             "from svgretarget.pipeline import StageRegistry; StageRegistry.installed().get('write'); "
             "print(svgretarget.__file__)")
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}

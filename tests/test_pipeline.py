@@ -155,7 +155,7 @@ def test_workers_spread_batches_with_the_same_bytes(hop):
 def test_a_write_that_stops_half_way_keeps_what_it_wrote(hop, monkeypatch):
     # the frames written before a failure are in the manifest: the next run replaces them
     # without --force, and a file svgretarget did not write is still refused
-    import svgretarget.stages.io as sio
+    import svgretarget.stages.write as sio
     from svgretarget.errors import InputError
     from svgretarget.pipeline import Job, run_from
 
@@ -306,7 +306,8 @@ def test_digests_use_the_registry_the_caller_passed_in(hop):
     # registry (they asked the installed one and said "unknown stage 'mine'")
     from svgretarget.config import parse_job
     from svgretarget.pipeline import Job, run
-    from svgretarget.stages.io import Write, capture_digest_of
+    from svgretarget.outputs import capture_digest_of
+    from svgretarget.stages.write import Write
 
     installed = StageRegistry.installed()
 

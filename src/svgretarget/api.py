@@ -80,7 +80,7 @@ def capture(spec: JobSpec, out: str, progress=None, registry: StageRegistry | No
     from .io.svgout import atomic_write
     from .pipeline import split_capture
 
-    from svgretarget.stages.io import motion_of, planning_registry
+    from .outputs import motion_of, planning_registry
 
     path = os.path.abspath(out)
     registry = planning_registry(spec, registry)

@@ -239,7 +239,7 @@ def preview(
             job = run_from(Job(spec=dataclasses.replace(spec, pipeline=steps), progress=bar), reg)
         finally:
             bar.close()
-        from svgretarget.stages.io import output_frames
+        from .outputs import output_frames
 
         wcfg = writers[0].config if writers else reg.get("write").Config()
         outs = output_frames(job, wcfg)

@@ -1,4 +1,4 @@
-"""Stages at the edges: ``load`` reads the three SVG inputs, ``write`` writes frames and animation."""
+"""``write``: writes the frames, the animation, the layered file and the motion a job asks for."""
 
 from __future__ import annotations
 
@@ -13,56 +13,15 @@ from typing import Any, Literal
 
 import numpy as np
 
-from svgretarget.config import option
-from svgretarget.core.curves import hermite, segments_for
-from svgretarget.errors import InputError
 from svgretarget import __version__
-from svgretarget.io import manifest, motion, svgread
-from svgretarget.io.provenance import capture_digest, output_digest
-from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, OutPart, animation_pieces, atomic_write,
-                                   layered_shell, metadata, with_path_data)
-from svgretarget.pipeline import (BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, StageRegistry, output_steps, row_batches,
-                                  settings, split_capture)
-
-
-@dataclass(frozen=True)
-class LoadConfig:
-    include_hidden_layers: bool = option(True, "count layers hidden in Inkscape as poses (elements "
-                                               "hidden inside a layer are always skipped)")
-
-
-def _pair_keys(sl: list[str], where: str, tgt: svgread.Document) -> svgread.Document:
-    """Target keys in the source keys' order (``sl``, their labels, from ``where``): by label
-    when both label them alike, else by order."""
-    if len(sl) != len(tgt.layers):
-        raise InputError(f"key count mismatch: {where} has {len(sl)} key poses, "
-                         f"{tgt.path} has {len(tgt.layers)}")
-    order = svgread.match_labels(sl, [d.label for d in tgt.layers])
-    return dataclasses.replace(tgt, layers=tuple(tgt.layers[i] for i in order))
-
-
-class Load:
-    """Read source keys, source frames (layered file, folder or glob) and target keys."""
-
-    name = "load"
-    Config = LoadConfig
-    requires = ("spec",)
-    provides = ("source_keys", "target_keys", "frames", "page")
-
-    def __init__(self, config: LoadConfig):
-        self.config = config
-
-    def __call__(self, job: Job) -> Job:
-        spec = job.spec
-        hidden = self.config.include_hidden_layers
-        tgt = svgread.read_layers(spec.target.keys, hidden)
-        if spec.source is None:  # applying a saved motion: the target alone, keyed like the motion
-            return dataclasses.replace(job, target_keys=_pair_keys(list(job.key_labels), job.motion_file, tgt))
-        src = svgread.read_layers(spec.source.keys, hidden)
-        tgt = _pair_keys([d.label for d in src.layers], src.path, tgt)
-        # frames are read one at a time as the sample stage asks for them
-        frames = svgread.FrameSource(spec.source.frames, hidden, tolerant=spec.skip_bad_frames)
-        return dataclasses.replace(job, source_keys=src, target_keys=tgt, frames=frames, page=frames.page)
+from svgretarget.config import option
+from svgretarget.core.curves import hermite
+from svgretarget.errors import InputError
+from svgretarget.io import manifest, motion
+from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, animation_pieces, atomic_write, layered_shell,
+                                   metadata, with_path_data)
+from svgretarget.outputs import frame_ids, motion_of, output_digest_of, output_parts, segment_counts
+from svgretarget.pipeline import BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, StageRegistry, row_batches
 
 
 @dataclass(frozen=True)
@@ -74,101 +33,6 @@ class WriteConfig:
     precision: int = option(3, "decimal places of coordinates", min=0, max=12)
     interpolate: bool = option(False, "tween the animation linearly between frames instead of "
                                       "holding each for 1/fps s")
-
-
-def output_parts(layout, frame: int, polygons=None, curves: list | None = None) -> list[OutPart]:
-    """The target parts of one output frame, holes turned back and open paths cut open.
-
-    Parameters
-    ----------
-    layout : tuple of PartLayout
-    frame : int
-        Row of the frame in ``polygons`` or ``curves``.
-    polygons : complex ndarray, shape (F, C, M), optional
-        Sampled target contours (written as polygons).
-    curves : list over the C contours of complex ndarrays (F, S, 4), optional
-        Bézier control points; used when given.
-    """
-    parts = []
-    c = 0
-    for part in layout:
-        contours = []
-        for is_closed, flip in zip(part.closed, part.reversed):
-            if curves is None:
-                z = polygons[frame, c]
-                if not is_closed:  # open paths were traced out and back: the first half is the path
-                    z = z[: z.shape[0] // 2 + 1]
-                elif flip:  # holes run the way they were drawn, so nonzero filling leaves them open
-                    z = z[::-1]
-            else:
-                z = curves[c][frame]
-                if not is_closed:
-                    z = z[: z.shape[0] // 2]
-                elif flip:
-                    z = z[::-1, ::-1]
-            contours.append(z)
-            c += 1
-        parts.append(OutPart(part.label, tuple(contours), part.style, part.closed))
-    return parts
-
-
-def planning_registry(spec, registry: StageRegistry | None = None) -> StageRegistry:
-    """The registry to plan a job with: the caller's; else the stage classes the spec's steps were
-    validated against (a caller's registry may hold stages registered in code, not installed),
-    the installed stages for steps made by hand."""
-    if registry is not None:
-        return registry
-    resolved = {s.use: s.stage for s in spec.pipeline if getattr(s, "stage", None) is not None}
-    if not resolved:
-        return StageRegistry.installed()
-    if len(resolved) < len({s.use for s in spec.pipeline}):
-        installed = StageRegistry.installed()
-        resolved = {s.use: resolved.get(s.use) or installed.get(s.use) for s in spec.pipeline}
-    return StageRegistry(resolved)
-
-
-def capture_digest_of(spec, registry: StageRegistry | None = None) -> str:
-    """Digest of a job's capture: source files and the options of every stage up to the weights.
-    ``registry`` says which stages provide the weights (see :func:`planning_registry`)."""
-    before, _ = split_capture(spec, planning_registry(spec, registry))
-    return capture_digest(spec.source.keys, spec.source.frames,
-                          settings(before) + [f"parts={spec.source.parts!r}"])
-
-
-def frame_ids(job: Job) -> tuple[tuple, tuple]:
-    """Source numbers and labels of the captured frames (numbered 1.. when a job set none)."""
-    numbers = tuple(job.frame_numbers) or tuple(range(1, job.fit.weights.shape[0] + 1))
-    labels = tuple(job.frame_labels) or tuple(f"frame {n}" for n in numbers)
-    return numbers, labels
-
-
-def motion_of(job: Job, registry: StageRegistry | None = None) -> motion.Motion:
-    """The captured motion of a job, ready to save (``registry``: see :func:`capture_digest_of`)."""
-    numbers, labels = frame_ids(job)
-    keys = tuple(d.label for d in job.source_keys.layers) if job.source_keys else job.key_labels
-    return motion.Motion(job.fit, keys, labels, numbers, job.page,
-                         job.capture_digest or capture_digest_of(job.spec, registry), job.target_desc.shape[-1]
-                         if job.target_desc is not None else job.frame_desc.shape[-1])
-
-
-def segment_counts(desc: np.ndarray, tolerance: float, at_least: list[int] | None = None) -> list[int]:
-    """Bézier segments per target contour for a batch of frames (F, C, N): the least count,
-    not below what earlier batches needed, within ``tolerance`` for every frame. One count per
-    contour for the whole sequence: every keyframe of an animated ``d`` has the same commands."""
-    at_least = at_least or [0] * desc.shape[1]
-    return [segments_for(desc[:, c], tolerance, at_least[c]) for c in range(desc.shape[1])]
-
-
-def output_frames(job: Job, config: WriteConfig) -> list[list[OutPart]]:
-    """Every output frame's parts of a whole job, as the write stage's options say (Béziers or
-    polygons), with the segment counts the write stage would choose."""
-    if config.curves != "bezier":
-        return [output_parts(job.target_layout, i, polygons=job.result) for i in range(job.result.shape[0])]
-    counts = None
-    for start in range(0, job.result_desc.shape[0], BATCH):
-        counts = segment_counts(job.result_desc[start:start + BATCH], config.tolerance, counts)
-    curves = [hermite(job.result_desc[:, c], counts[c]) for c in range(len(counts))]
-    return [output_parts(job.target_layout, i, curves=curves) for i in range(job.result_desc.shape[0])]
 
 
 @dataclass
@@ -327,12 +191,9 @@ class Write:
         return first, values, layers
 
     def digest(self, job: Job, registry: StageRegistry | None = None) -> str:
-        """The job digest written into every output's metadata. The stages are those the job's
-        spec was validated against, or ``registry``'s (see :func:`planning_registry`)."""
-        extra = [f"fps={job.spec.output.fps!r}"]
-        registry = planning_registry(job.spec, registry)
-        return output_digest(job.capture_digest or capture_digest_of(job.spec, registry), job.spec.target.keys,
-                             settings(output_steps(job.spec, registry)) + extra)
+        """The job digest written into every output's metadata (see
+        :func:`svgretarget.outputs.output_digest_of`)."""
+        return output_digest_of(job, registry)
 
 
 @dataclass
