@@ -24,7 +24,7 @@ import re
 import time
 from dataclasses import dataclass, field
 from importlib import metadata
-from typing import Any, Callable, ClassVar, Protocol, runtime_checkable
+from typing import Any, Callable
 
 from .errors import ConfigError, NoUsableFrames, StageError, SvgRetargetError
 
@@ -77,16 +77,6 @@ class Job:
         """Report progress (for a progress bar), if anyone listens."""
         if self.progress is not None:
             self.progress(stage, done, total)
-
-
-@runtime_checkable
-class Stage(Protocol):
-    name: ClassVar[str]
-    Config: ClassVar[type]
-    requires: ClassVar[tuple[str, ...]]
-    provides: ClassVar[tuple[str, ...]]
-
-    def __call__(self, job: Job) -> Job: ...
 
 
 _JOB_FIELDS = {f.name for f in dataclasses.fields(Job)}
