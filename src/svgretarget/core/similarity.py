@@ -48,7 +48,7 @@ def _energy(a: np.ndarray) -> np.ndarray:
 
 
 def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1,
-                       refine: int = 3) -> SimilarityFit:
+                       refine: int = 3, upright: bool = False) -> SimilarityFit:
     """Least-squares similarity of each key onto each frame, over all start-point shifts.
 
     Minimises ``||V - s * shift(S, m) - t||^2`` in the Fourier domain, with no point
@@ -67,6 +67,11 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
         result then has shapes (F, K * candidates), key-major.
     refine : int
         Newton steps below a sample (1 is enough to rank candidates).
+    upright : bool
+        Add one more candidate per key (after the others): the start point that fits best with
+        the rotation held at 0, with its own least-squares scale. Where the outline is round its
+        rotation is not seen by the fit, and this is the candidate that keeps the keys'
+        orientation rather than an arbitrary one.
 
     Returns
     -------
@@ -79,7 +84,48 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
     sc = s_keys.copy()  # (K, N) or (F, K, N): never broadcast to every frame before it must be
     sc[..., 0] = 0
     # c(m) = sum conj(V) S e^{i theta m} = conj(<shift(S, m), V>)
-    m, c = shift_candidates(np.conj(vc)[:, None, :] * sc, candidates, mode="abs", iterations=refine)
+    p = np.conj(vc)[:, None, :] * sc
+    m, c = shift_candidates(p, candidates, mode="abs", iterations=refine)
+    if upright:
+        mu, cu = shift_candidates(p, 1, mode="real", iterations=refine)
+        m, c = np.concatenate([m, mu], -1), np.concatenate([c, cu], -1)
+        candidates += 1
+    return _from_scores(v, s_keys, m, c, candidates)
+
+
+def turned_similarity(frames: np.ndarray, keys: np.ndarray, rotation: np.ndarray, refine: int = 1) -> SimilarityFit:
+    """Each key onto each frame with its rotation held at ``rotation``: the start point that
+    fits best so turned, and the least-squares complex scale there (its angle near the given one).
+
+    A start in a rotation basin the frame's own best peaks may leave out, e.g. its neighbour's
+    in a sequence.
+
+    Parameters
+    ----------
+    frames : complex ndarray, shape (F, N)
+    keys : complex ndarray, shape (K, N)
+    rotation : ndarray, shape (F,)
+        Radians.
+
+    Returns
+    -------
+    SimilarityFit
+        Shapes (F, K).
+    """
+    v = np.asarray(frames, dtype=complex)
+    s_keys = np.asarray(keys, dtype=complex)
+    vc = v.copy()
+    vc[:, 0] = 0
+    sc = s_keys.copy()
+    sc[..., 0] = 0
+    # the scale is conj(c) / energy: its angle is theta where e^{i theta} c is real and positive
+    turn = np.exp(1j * np.asarray(rotation, dtype=float))[:, None, None]
+    m, c = shift_candidates(turn * np.conj(vc)[:, None, :] * sc, 1, mode="real", iterations=refine)
+    return _from_scores(v, s_keys, m, c / turn, 1)
+
+
+def _from_scores(v, s_keys, m, c, candidates):
+    """The similarities at shifts ``m`` with scores ``c`` (F, K, C), as a SimilarityFit (F, K C)."""
     f = m.shape[0]
     m, c = m.reshape(f, -1), c.reshape(f, -1)
     key_energy = np.broadcast_to(np.repeat(_energy(s_keys), candidates, axis=-1), m.shape)

@@ -24,8 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .fourier import best_shift, frequencies, shift, truncate
-from .qp import RIDGE, solve_weights
-from .similarity import SimilarityFit, fourier_similarity, local_similarity
+from .qp import RIDGE, solve_weights, within_bound
+from .similarity import SimilarityFit, fourier_similarity, local_similarity, turned_similarity
+from .track import TrackOptions, choose, unary_costs
 
 
 def default_band_edges(n: int) -> tuple[int, ...]:
@@ -65,6 +66,18 @@ class WeightOptions:
     coarse: int = 64  # joint multiscale: samples of the low-passed copy the rigid basin is chosen on
     growth: float = 1.0  # the pull toward the coarser band grows as (band's top |w|) ** growth
     shrink: float = 200.0  # joint form: band departures shrunk by their evidence (see shrink_bands)
+    floor: float = 1e-3  # a band's pull toward the coarser band is at least relative to this share of all
+    lower: float | None = -0.25  # trust region: every weight >= lower (None: unbounded); see bound()
+    track: TrackOptions | None = TrackOptions()  # frames are a sequence (None: independent poses)
+
+
+def bound(opts: WeightOptions, k: int) -> float | None:
+    """The trust region's lower bound on each weight, or None where it does not apply: with
+    ``nonneg`` (the solver bounds at 0 itself) and with ``J < K`` (a J-sparse vector and a bound
+    below 0 do not mix: the substitution that solves the bound moves the zeros)."""
+    if opts.nonneg or opts.lower is None or (opts.max_keys is not None and opts.max_keys < k):
+        return None
+    return min(0.0, float(opts.lower))
 
 
 @dataclass(frozen=True)
@@ -131,15 +144,36 @@ def _shared_design(x: np.ndarray, bidx: np.ndarray, nb: int):
     return g, design.reshape(x.shape[1], nb * k)
 
 
+def _band_scale(gb: np.ndarray, g: np.ndarray, opts: WeightOptions) -> np.ndarray:
+    """What a band's pull toward the coarser band is measured against: its own energy
+    (``trace(G_b) / K``), but never less than ``floor`` times the energy of all bands. A band in
+    which the keys carry next to nothing cannot tell the weights apart (its fit is rounding and
+    resampling noise), so there the coarser band's weights hold: a frame equal to a key keeps
+    that key's one-hot weights in every band.
+
+    gb (..., K, K); g (..., B, K, K) with the same leading axes.
+    """
+    k = gb.shape[-1]
+    own = np.trace(gb, axis1=-2, axis2=-1) / k
+    total = np.trace(g.sum(-3), axis1=-2, axis2=-1) / k
+    return np.maximum(own, opts.floor * total)
+
+
 def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndarray:
     """Weights (F, B, K) from per-band systems; single collapses the bands into one."""
     f, nb, k, _ = g.shape
     shared = g.strides[0] == 0  # one Gram matrix for every frame (the joint form): keep it so
     kw = dict(max_keys=opts.max_keys, nonneg=opts.nonneg, solver=opts.solver)
+    lower = bound(opts, k)
     if shared and not opts.nonneg and (opts.max_keys is None or opts.max_keys >= k):
-        return solve_bands_affine(a, band_maps(g[0], opts, method, growth))
+        return solve_bands_affine(a, band_maps(g[0], opts, method, growth), lower, opts.solver)
+
+    def solve(gb, ab):
+        w = solve_weights(gb, ab, **kw)
+        return w if lower is None else within_bound(gb, ab, w, lower, opts.solver)
+
     gsum = np.broadcast_to(g[0].sum(0), (f, k, k)) if shared else g.sum(1)
-    single = solve_weights(gsum, a.sum(1), **kw)
+    single = solve(gsum, a.sum(1))
     if method == "single":
         return single[:, None, :]
     out = np.zeros((f, nb, k))
@@ -147,14 +181,14 @@ def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndar
     for b in range(nb):
         grow = 1.0 if growth is None else growth[b]
         if shared:
-            lam0 = opts.regularize * grow * np.trace(g[0, b]) / k
+            lam0 = opts.regularize * grow * _band_scale(g[0, b], g[0], opts)
             gb = np.broadcast_to(g[0, b] + lam0 * np.eye(k), (f, k, k))
             lam = np.full(f, lam0)
         else:
-            lam = opts.regularize * grow * np.trace(g[:, b], axis1=1, axis2=2) / k
+            lam = opts.regularize * grow * _band_scale(g[:, b], g, opts)
             gb = g[:, b] + lam[:, None, None] * np.eye(k)
         ab = a[:, b] + lam[:, None] * prior
-        prior = solve_weights(gb, ab, **kw)
+        prior = solve(gb, ab)
         out[:, b] = prior
     return out
 
@@ -162,8 +196,9 @@ def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndar
 def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> list:
     """For one Gram matrix per band shared by all frames and only the constraint ``sum(w) = 1``,
     each band's solution is affine in its linear terms: ``w = a_b @ P + q`` from the inverse of the
-    band's KKT matrix. Returns ``[(P, q, lam)]``: first the all-band (``single``) map, then one per
-    band with its pull ``lam`` toward the band before.
+    band's KKT matrix. Returns ``[(P, q, lam, G)]``: first the all-band (``single``) map, then one
+    per band with its pull ``lam`` toward the band before and its regularised Gram matrix ``G``
+    (for the rows a trust region must solve again).
 
     g (nb, K, K).
     """
@@ -175,27 +210,36 @@ def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> l
         kkt[:k, :k] = gb + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
         kkt[:k, k] = kkt[k, :k] = 1.0
         inv = np.linalg.inv(kkt)
-        return inv[:k, :k].T, inv[:k, k], lam
+        return inv[:k, :k].T, inv[:k, k], lam, gb
 
     maps = [affine(g.sum(0), 0.0)]
     if method == "single":
         return maps
     for b in range(nb):
-        lam = opts.regularize * (1.0 if growth is None else growth[b]) * np.trace(g[b]) / k
+        lam = opts.regularize * (1.0 if growth is None else growth[b]) * _band_scale(g[b], g, opts)
         maps.append(affine(g[b] + lam * np.eye(k), lam))
     return maps
 
 
-def solve_bands_affine(a: np.ndarray, maps: list) -> np.ndarray:
+def solve_bands_affine(a: np.ndarray, maps: list, lower: float | None = None,
+                       solver: str = "enumerate") -> np.ndarray:
     """Weights (F, B, K) from linear terms ``a`` (F, nb, K) and :func:`band_maps`: the same
-    answer as :func:`_solve_bands` for shared, equality-only systems, one product per band."""
-    p, q, _ = maps[0]
-    prior = a.sum(1) @ p + q
+    answer as :func:`_solve_bands` for shared, equality-only systems, one product per band. With
+    ``lower``, the rows that leave the trust region ``w >= lower`` are solved again under it."""
+
+    def solve(lin, p, q, g):
+        w = lin @ p + q
+        if lower is None:
+            return w
+        return within_bound(np.broadcast_to(g, (lin.shape[0],) + g.shape), lin, w, lower, solver)
+
+    p, q, _, g = maps[0]
+    prior = solve(a.sum(1), p, q, g)
     if len(maps) == 1:
         return prior[:, None, :]
     out = np.empty(a.shape)
-    for b, (p, q, lam) in enumerate(maps[1:]):
-        prior = (a[:, b] + lam * prior) @ p + q
+    for b, (p, q, lam, g) in enumerate(maps[1:]):
+        prior = solve(a[:, b] + lam * prior, p, q, g)
         out[:, b] = prior
     return out
 
@@ -295,6 +339,45 @@ def _rigid_parts(v, b, s, m, rounds: int = 3):
         num = np.sum(np.conj(shift(b, m)) * v, axis=(-1, -2))
         s = num / np.where(energy > 0, energy, 1.0)
     return s, m
+
+
+def distinct_starts(order: np.ndarray, scale: np.ndarray, count: int, apart: float = np.radians(20.0)) -> np.ndarray:
+    """The first ``count`` candidates of each frame in ``order`` whose rotations are at least
+    ``apart`` from those already taken (then the best of the rest, if too few are distinct).
+
+    Several keys' candidates usually sit in one rotation basin; were the starts taken by rank
+    alone, a near-symmetric body could fill every start with its turned basin and leave the
+    right one out, so that no tracking could find it.
+
+    Parameters
+    ----------
+    order : ndarray of int, shape (F, C)
+        Candidates, best first.
+    scale : complex ndarray, shape (F, C)
+        Their complex scales.
+
+    Returns
+    -------
+    ndarray of int, shape (F, min(count, C))
+    """
+    f, c = order.shape
+    count = min(count, c)
+    rows = np.arange(f)
+    turn = np.angle(scale[rows[:, None], order])  # in rank order
+    taken = np.zeros((f, c), dtype=bool)
+    n_taken = np.zeros(f, dtype=int)
+    for j in range(c):
+        near = taken[:, :j] & (np.abs(np.angle(np.exp(1j * (turn[:, :j] - turn[:, j:j + 1])))) < apart)
+        take = (n_taken < count) & ~near.any(1)
+        taken[:, j] = take
+        n_taken += take
+    # too few distinct: fill with the best of the rest, in rank order
+    for j in range(c):
+        take = (n_taken < count) & ~taken[:, j]
+        taken[:, j] |= take
+        n_taken += take
+    pos = np.argsort(~taken, axis=1, kind="stable")[:, :count]  # taken ones, in rank order
+    return np.take_along_axis(order, pos, 1)
 
 
 def fit_weights(
@@ -398,6 +481,9 @@ def fit_weights(
         start_part_shift = rigid.part_shift / ratio
     else:
         start_part_shift = None
+    # from a chosen basin (a refit, or the basin chosen on the coarse copy) the similarity only
+    # moves locally: a search over every shift could leave the basin the sequence chose
+    local = True
     if start_part_shift is not None:
         opts = dataclasses.replace(opts, starts=1)
 
@@ -415,7 +501,9 @@ def fit_weights(
     # the keys differ a lot); the start whose fit leaves the least error wins.
     n_starts = similarity.scale.shape[1]
     starts = min(n_starts, opts.starts) if opts.starts else n_starts
-    order = np.argsort(similarity.residual, axis=1)[:, :starts]  # (F, S)
+    # the best-fitting starts first; among equal fits (a round outline) the least turned
+    rank = similarity.residual if opts.track is None else unary_costs(similarity.residual, similarity.scale, opts.track)
+    order = distinct_starts(np.argsort(rank, axis=1, kind="stable"), similarity.scale, starts)  # (F, S)
     s = similarity.scale[rows[:, None], order].ravel()
     m = np.repeat(similarity.shift[rows[:, None], order].ravel()[:, None], parts, 1)
     vrr = np.repeat(vr, starts, axis=0)
@@ -435,7 +523,8 @@ def fit_weights(
     for it in range(opts.iterations + 1):
         u = shift(vrr, -m) / s[:, None, None]
         a = (u.reshape(-1, parts * n) @ design).real.reshape(-1, nb, k)
-        w = solve_bands_affine(a, maps) if maps else _solve_bands(g, a, opts, method, growth)
+        w = solve_bands_affine(a, maps, bound(opts, k), opts.solver) if maps else _solve_bands(
+            g, a, opts, method, growth)
         if shrink:
             flat = u.reshape(-1, parts * n)
             energy = (flat.real**2 + flat.imag**2) @ member
@@ -444,7 +533,7 @@ def fit_weights(
             break
         b = (w.reshape(-1, nb * k) @ mix).reshape(-1, parts, n)
         if parts == 1:
-            if start is not None:  # a refit from a converged fit: the shift only moves locally
+            if local:
                 s, m0 = local_similarity(vrr[:, 0], b[:, 0], m[:, 0])
                 m = m0[:, None]
             else:
@@ -457,19 +546,97 @@ def fit_weights(
     d = vrr - model
     den = np.sum(np.abs(vrr) ** 2, axis=(-1, -2))  # slot 0 holds the relative means: shape too
     err = (np.sum(np.abs(d) ** 2, axis=(-1, -2)) / np.where(den > 0, den, 1.0)).reshape(f, starts)
-    pick = np.argmin(err, axis=1) + starts * rows
-    w, s, m = w[pick], s[pick], m[pick]
     mean_b = blend(s_keys[..., 0], w, np.zeros(parts, dtype=int)).mean(axis=1)
-    t = v[..., 0].mean(axis=1) - s * mean_b
+    t = np.repeat(v[..., 0].mean(axis=1), starts) - s * mean_b
+    # one start per frame: along the sequence (Viterbi, see core.track), or each frame's best
+    pick = choose(err, s.reshape(f, starts), w[:, 0].reshape(f, starts, k), opts.track)
+    err = err[rows, pick]
+    pick = pick + starts * rows
+    w, s, m, t = w[pick], s[pick], m[pick], t[pick]
+    if starts > 1 and opts.track is not None and opts.track.smoothness > 0 and f > 1:
+        w, s, m, t, err = _bridge_jumps(v, s_keys, opts, (w, s, m, t, err))
     return Fit(
         w,
         out_edges,
         np.repeat(s[:, None], k, 1),
         np.repeat(t[:, None], k, 1),
         np.repeat(m[:, :1], k, 1),
-        err[rows, pick - starts * rows],
+        err,
         m,
     )
+
+
+#: A turn between neighbouring frames' chosen hypotheses past which the frames around it also
+#: try the other side's rotation (radians); and the longest run of frames between two such turns
+#: that is tried as a whole (a short excursion into another basin, not a real change of motion).
+JUMP = np.radians(30.0)
+RUN = 12
+#: A chunk whose path turns that much between more than this share of neighbours is not moving
+#: smoothly: its frames are independent poses, and bridging would only cost time.
+MOSTLY = 0.25
+
+
+def _bridging_rotations(theta: np.ndarray, jump: np.ndarray) -> np.ndarray:
+    """The rotation each frame should also try (NaN: none), from the chosen rotations ``theta``
+    (F,) and the turns ``jump`` (F - 1,) between neighbours: a run of at most :data:`RUN` frames
+    between turns tries the rotations its two sides suggest (interpolated between them, or the
+    one side's where it starts or ends the chunk); a longer run, at each end its neighbour's."""
+    f = theta.size
+    want = np.full(f, np.nan)
+    ends = [-1, *np.nonzero(jump)[0].tolist(), f - 1]
+    for a, b in zip(np.array(ends[:-1]) + 1, ends[1:]):  # the run a..b, turns before a and after b
+        left = theta[a - 1] if a > 0 else None
+        right = theta[b + 1] if b < f - 1 else None
+        if b - a + 1 > RUN:
+            if left is not None:
+                want[a] = left
+            if right is not None:
+                want[b] = right
+        elif left is not None and right is not None:
+            u = (np.arange(a, b + 1) - (a - 1)) / (b + 2 - a)
+            want[a:b + 1] = left + u * np.angle(np.exp(1j * (right - left)))
+        elif left is not None or right is not None:
+            want[a:b + 1] = left if left is not None else right
+    return want
+
+
+def _bridge_jumps(v, s_keys, opts: WeightOptions, chosen):
+    """Where the chosen path turns by more than :data:`JUMP` between two frames, the frames around
+    the turn also start from the rotation their neighbours suggest (every key, start point fitted
+    so turned; see :func:`_bridging_rotations`), and the path is chosen again with those fits as
+    one more hypothesis.
+
+    A near-symmetric body has as many rotation basins as symmetries; a frame's own best peaks can
+    leave the right one out, and then no path can keep to it. The neighbours' rotation is the
+    start the sequence itself suggests. ``chosen``: the per-frame arrays (w, s, m, t, err).
+    """
+    w, s, m, t, err = chosen
+    f = v.shape[0]
+    jump = np.abs(np.angle(s[1:] / s[:-1])) > JUMP
+    if not jump.any() or jump.mean() > MOSTLY:
+        return chosen  # no turn to bridge, or not a smooth sequence (independent poses, a fast spin)
+    want = _bridging_rotations(np.angle(s), jump)
+    sub = np.nonzero(~np.isnan(want))[0]
+    if sub.size == 0:
+        return chosen
+    turned = turned_similarity(v[sub, 0], s_keys[:, 0], want[sub])
+    extra = fit_weights(v[sub], s_keys, turned, dataclasses.replace(opts, track=None, starts=None))
+    # the hypotheses again: the one chosen, and the bridging one where there is one
+    e2 = np.stack([err, np.full(f, np.inf)], 1)
+    e2[sub, 1] = extra.error
+    s2 = np.stack([s, s], 1)
+    s2[sub, 1] = extra.scale[:, 0]
+    w2 = np.stack([w[:, 0], w[:, 0]], 1)
+    w2[sub, 1] = extra.weights[:, 0]
+    pick = choose(e2, s2, w2, opts.track)
+    take = sub[pick[sub] == 1]
+    if take.size == 0:
+        return chosen
+    w, s, m, t, err = (x.copy() for x in chosen)
+    pos = np.searchsorted(sub, take)
+    w[take], s[take], m[take] = extra.weights[pos], extra.scale[pos, 0], extra.part_shift[pos]
+    t[take], err[take] = extra.translation[pos, 0], extra.error[pos]
+    return w, s, m, t, err
 
 
 def retarget(target_keys: np.ndarray, fit: Fit) -> np.ndarray:
