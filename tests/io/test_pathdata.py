@@ -110,7 +110,9 @@ def test_subpaths(d, sizes):
     ("M0,0 L1_0,2", "unexpected '_'"),  # svgpathtools would skip the _ and read 1, 0, 2
     ("M0,0 Lx", "unexpected 'x'"),
     ("M0,0 L1", "expects 2 values"),
-    ("10,10 L1,1", "Unallowed implicit command"),
+    ("10,10 L1,1", "does not begin with a moveto"),
+    ("ZVM", "does not begin with a moveto"),  # svgpathtools: AttributeError on a None position
+    ("M0,0 VM", "could not convert"),  # svgpathtools takes the M for V's number
     ("M0,0 A5,5 0 1 0 0,0", "an arc whose ends coincide"),
 ])
 def test_errors_are_one_line_input_errors(d, says):

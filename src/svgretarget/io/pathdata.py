@@ -33,7 +33,7 @@ def _read(d: str, pos: complex = 0j):
             return list(parse_path(d, current_pos=pos))
     except AssertionError:  # svgpathtools cannot build an arc whose ends coincide (F.6.2 omits it)
         raise InputError(f"path data {d[:40]!r}: an arc whose ends coincide") from None
-    except (ValueError, IndexError, TypeError) as exc:
+    except (ValueError, IndexError, TypeError, AttributeError) as exc:
         raise InputError(f"path data {d[:40]!r}: {str(exc).splitlines()[0][:80] or type(exc).__name__}") from None
 
 
@@ -42,6 +42,11 @@ def _subpaths(d: str) -> list[list]:
     bad = _BAD.search(d)
     if bad:
         raise InputError(f"path data {d[:40]!r}: unexpected {bad.group(0)!r}")
+    d = d.strip(" \t\n\r\f,")
+    if not d:
+        return []
+    if d[0] not in "Mm":  # SVG 1.1 section 8.3.2: path data begins with a moveto
+        raise InputError(f"path data {d[:40]!r}: does not begin with a moveto (M or m)")
     segs = _read(d)
     out: list[list] = []
     for s in segs:
