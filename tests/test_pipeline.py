@@ -155,7 +155,7 @@ def test_workers_spread_batches_with_the_same_bytes(hop):
 def test_a_write_that_stops_half_way_keeps_what_it_wrote(hop, monkeypatch):
     # the frames written before a failure are in the manifest: the next run replaces them
     # without --force, and a file svgretarget did not write is still refused
-    import svgretarget.stages.io as sio
+    import svgretarget.stages.write as sio
     from svgretarget.errors import InputError
     from svgretarget.pipeline import Job, run_from
 
@@ -272,6 +272,63 @@ def test_a_long_motion_applied_in_batches_gives_the_bytes_of_the_run(hop):
     del a["motion.json"]
     assert a.keys() == b.keys() and len(a) == 288 + 2
     assert all(a[k] == b[k] for k in a)
+
+
+def _fake_distribution(folder, name, stages):
+    """An installed distribution (a ``.dist-info`` folder) exporting ``stages`` {name: value}."""
+    info = folder / f"{name.replace('-', '_')}-1.0.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[svgretarget.stages]\n" + "".join(f"{k} = {v}\n" for k, v in stages.items()))
+
+
+def test_two_distributions_exporting_one_stage_name_are_refused_naming_both(tmp_path, monkeypatch):
+    _fake_distribution(tmp_path, "blur-one", {"blur": "blur_one:Blur"})
+    _fake_distribution(tmp_path, "blur-two", {"blur": "blur_two:Blur", "sharpen": "blur_two:Sharpen"})
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(StageError) as info:
+        StageRegistry.installed()
+    msg = str(info.value)
+    assert "'blur'" in msg and "blur-one 1.0" in msg and "blur-two 1.0" in msg
+    assert "blur_one:Blur" in msg and "blur_two:Blur" in msg and "sharpen" not in msg
+
+
+def test_one_distribution_found_twice_on_the_path_is_no_clash(tmp_path, monkeypatch):
+    _fake_distribution(tmp_path / "a", "blur-one", {"blur": "blur_one:Blur"})
+    _fake_distribution(tmp_path / "b", "blur_one", {"blur": "blur_one:Blur"})
+    monkeypatch.syspath_prepend(str(tmp_path / "a"))
+    monkeypatch.syspath_prepend(str(tmp_path / "b"))
+    assert "blur" in StageRegistry.installed().names()
+
+
+def test_digests_use_the_registry_the_caller_passed_in(hop):
+    # a weights stage registered in code, not installed: the digests must plan with the caller's
+    # registry (they asked the installed one and said "unknown stage 'mine'")
+    from svgretarget.config import parse_job
+    from svgretarget.pipeline import Job, run
+    from svgretarget.outputs import capture_digest_of
+    from svgretarget.stages.write import Write
+
+    installed = StageRegistry.installed()
+
+    class Mine(installed.get("multiscale")):
+        name = "mine"
+
+    registry = StageRegistry({**{n: installed.get(n) for n in installed.names()}, "mine": Mine})
+    data = {"source": {"keys": "source_keys.svg", "frames": "source_frames.svg"},
+            "target": {"keys": "target_keys.svg"}, "output": {"animation": "out/anim.svg"},
+            "pipeline": ["load", "sample", "register", "fourier", "mine", "retarget", "write"]}
+    spec = parse_job(data, str(hop), "test", registry)
+    builtin = parse_job({**data, "pipeline": [s if s != "mine" else "multiscale" for s in data["pipeline"]]},
+                        str(hop), "test")
+    job = run(spec, registry)  # the write stage's digest
+    assert job.written == (str(hop / "out" / "anim.svg"),)
+    write = Write(spec.pipeline[-1].config)
+    assert write.digest(Job(spec=spec)) in (hop / "out" / "anim.svg").read_text()
+    assert write.digest(Job(spec=spec)) == write.digest(Job(spec=spec), registry)
+    digest = capture_digest_of(spec, registry)
+    assert digest.startswith("sha256:") and digest == capture_digest_of(spec)  # the spec's own stages
+    assert digest != capture_digest_of(builtin)  # the stage's name counts
 
 
 def test_batches_bring_their_neighbours_frames_as_context():
