@@ -11,10 +11,37 @@ from __future__ import annotations
 import re
 import warnings
 
+import sys
+
 import numpy as np
-from svgpathtools import Arc, CubicBezier, Line, QuadraticBezier, parse_path
 
 from ..errors import InputError
+
+
+def _import_svgpathtools():
+    """svgpathtools, imported without scipy.integrate where nothing has imported that yet.
+
+    ``svgpathtools.path`` imports ``scipy.integrate.quad`` (inside ``try``) only to measure arc
+    lengths by quadrature, which svgretarget never asks of it; that import is 0.32 s of the 0.35 s
+    svgpathtools costs a process (``python -X importtime``), a quarter of a 1000-frame job. Held
+    off for the import, svgpathtools takes its own fallback; scipy.integrate imports as usual
+    afterwards."""
+    if "svgpathtools" in sys.modules or "scipy.integrate" in sys.modules:
+        import svgpathtools
+        return svgpathtools
+    sys.modules["scipy.integrate"] = None  # an import of it raises ImportError
+    try:
+        import svgpathtools
+    finally:
+        if sys.modules.get("scipy.integrate", 0) is None:
+            del sys.modules["scipy.integrate"]
+    return svgpathtools
+
+
+_svgpathtools = _import_svgpathtools()
+Arc, CubicBezier, Line, QuadraticBezier = (_svgpathtools.Arc, _svgpathtools.CubicBezier, _svgpathtools.Line,
+                                           _svgpathtools.QuadraticBezier)
+parse_path = _svgpathtools.parse_path
 
 #: Characters path data may hold (svgpathtools skips anything else without a word; SVG says an
 #: error in path data ends the path, so we refuse it instead of reading something else).

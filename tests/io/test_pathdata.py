@@ -130,3 +130,16 @@ def test_a_zero_radius_arc_is_a_line_and_warns_nothing():
         warnings.simplefilter("error")
         (z, closed), = polylines("M0,0 A0,5 0 0 1 10,0")
     assert not closed and np.allclose(z, [0, 10])
+
+
+def test_svgpathtools_is_imported_without_holding_scipy_integrate_back_afterwards():
+    # the reader keeps svgpathtools from importing scipy.integrate (0.32 s a process, for arc
+    # lengths it never asks for); anything imported later still gets scipy.integrate whole
+    import subprocess
+    import sys
+
+    code = ("import sys, svgretarget.io.pathdata as p; assert 'scipy.integrate' not in sys.modules; "
+            "import scipy.integrate; assert abs(scipy.integrate.quad(lambda x: x, 0, 2)[0] - 2) < 1e-12; "
+            "print(len(p.polylines('M0,0 C1,1 2,1 3,0 A1,1 0 0 1 5,0 Z')))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
