@@ -13,7 +13,10 @@ from svgretarget.config import option
 from svgretarget.core.fourier import contour, descriptors
 from svgretarget.core.similarity import bbox_similarity, fourier_similarity
 from svgretarget.core.track import TrackOptions
-from svgretarget.core.weights import WeightOptions, fit_weights, model_contours, reparametrise_series
+from svgretarget.core.options import WeightOptions
+from svgretarget.core.reparametrise import reparametrise_series
+from svgretarget.core.retarget import model_contours
+from svgretarget.core.weights import fit_weights
 from svgretarget.pipeline import Job, core_rows, drop_context, join_rows, take_rows
 
 
@@ -44,8 +47,9 @@ def map_chunks(job: Job, fn, tasks: list, label: str) -> list:
 
 @dataclass(frozen=True)
 class FourierConfig:
-    candidates: int = option(3, "rival start points kept per key (the best peaks over all shifts); "
-                                "the joint weight fit starts from each and keeps the best", min=1)
+    candidates: int = option(3, "rival start points kept per key (the best peaks over all shifts, and "
+                                "one more with the rotation held at 0); the joint weight fit starts "
+                                "from the best of them", min=1)
 
 
 def _similarity_chunk(frames, keys, candidates):
@@ -98,8 +102,9 @@ class WeightsConfig:
     joint: bool = option(True, "one similarity per frame fitted jointly with the weights; false: "
                                "the paper's per-key similarities")
     iterations: int = option(4, "alternations of weights and similarity (joint form)", min=0)
-    starts: int = option(4, "joint form: the alternation starts from this many of the best-fitting "
-                            "(key, start point) candidates and keeps the best", min=1)
+    starts: int = option(4, "joint form: each frame's rigid hypotheses, from this many of the "
+                            "best-fitting (key, start point) candidates 20 deg apart or more; which "
+                            "one each frame keeps is chosen along the sequence (track)", min=1)
     reparametrise: int = option(0, "times the frame is resampled along the fitted blend and refitted "
                                    "(joint form)", min=0)
     respace: bool = option(True, "frames are resampled evenly along their own outline low-passed to "
@@ -248,7 +253,7 @@ class Retarget:
         self.config = config
 
     def __call__(self, job: Job) -> Job:
-        from svgretarget.core.weights import retarget
+        from svgretarget.core.retarget import retarget
 
         n = job.fit.weights.shape[0]
         desc = np.concatenate([retarget(job.target_desc, take_rows(job.fit, slice(i, i + CHUNK)))

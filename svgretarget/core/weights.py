@@ -23,61 +23,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fourier import best_shift, frequencies, shift, truncate
-from .qp import RIDGE, solve_weights, within_bound
-from .similarity import SimilarityFit, fourier_similarity, local_similarity, turned_similarity
-from .track import TrackOptions, choose, unary_costs
-
-
-def default_band_edges(n: int) -> tuple[int, ...]:
-    """Upper ``|w|`` of each band: ``+-1`` and ``+-2`` alone, then octaves (3..4, 5..8, ...) up
-    to ``N/2``."""
-    edges = [1, 2, 4]
-    e = 8
-    while e < n // 2:
-        edges.append(e)
-        e *= 2
-    edges.append(n // 2)
-    return tuple(x for x in edges if x <= n // 2)
-
-
-def band_index(n: int, edges: tuple[int, ...]) -> np.ndarray:
-    """Band of each DFT coefficient (shape ``(n,)``); ``-1`` for the mean ``w = 0``."""
-    w = np.abs(frequencies(n))
-    idx = np.searchsorted(np.asarray(edges), w, side="left")
-    idx = np.minimum(idx, len(edges) - 1)
-    idx[w == 0] = -1
-    return idx
-
-
-@dataclass(frozen=True)
-class WeightOptions:
-    """How weights are fitted; see the module docstring."""
-
-    method: str = "multiscale"  # nearest | single | multiscale
-    max_keys: int | None = None  # J
-    nonneg: bool = False
-    regularize: float = 0.05
-    joint: bool = True
-    iterations: int = 4
-    solver: str = "enumerate"
-    band_edges: tuple[int, ...] | None = None
-    starts: int | None = None  # joint form: how many of the best-fitting starts to keep
-    coarse: int = 64  # joint multiscale: samples of the low-passed copy the rigid basin is chosen on
-    growth: float = 1.0  # the pull toward the coarser band grows as (band's top |w|) ** growth
-    shrink: float = 200.0  # joint form: band departures shrunk by their evidence (see shrink_bands)
-    floor: float = 1e-3  # a band's pull toward the coarser band is at least relative to this share of all
-    lower: float | None = -0.25  # trust region: every weight >= lower (None: unbounded); see bound()
-    track: TrackOptions | None = TrackOptions()  # frames are a sequence (None: independent poses)
-
-
-def bound(opts: WeightOptions, k: int) -> float | None:
-    """The trust region's lower bound on each weight, or None where it does not apply: with
-    ``nonneg`` (the solver bounds at 0 itself) and with ``J < K`` (a J-sparse vector and a bound
-    below 0 do not mix: the substitution that solves the bound moves the zeros)."""
-    if opts.nonneg or opts.lower is None or (opts.max_keys is not None and opts.max_keys < k):
-        return None
-    return min(0.0, float(opts.lower))
+from .bands import (_shared_design, _solve_bands, _systems, band_index, band_maps, blend, default_band_edges,
+                    shrink_bands, solve_bands_affine)
+from .fourier import best_shift, shift, truncate
+from .options import WeightOptions, bound
+from .similarity import SimilarityFit, local_similarity, turned_similarity
+from .track import choose, unary_costs
 
 
 @dataclass(frozen=True)
@@ -114,210 +65,6 @@ class Fit:
                                    translation=self.translation[rows], shift=self.shift[rows],
                                    error=self.error[rows] if self.error.size else self.error,
                                    part_shift=None if self.part_shift is None else self.part_shift[rows])
-
-
-def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
-    """Per-band normal equations of ``y ~ sum_i w_i x_i`` in real least squares.
-
-    x (K, M) shared by all frames, or (F, K, M) per frame; y (F, M). Returns G (F, nb, K, K)
-    (a broadcast view when x is shared) and a (F, nb, K).
-    """
-    f = y.shape[0]
-    k = x.shape[-2]
-    if x.ndim == 2:
-        g, design = _shared_design(x, bidx, nb)
-        return np.broadcast_to(g, (f, nb, k, k)), (y @ design).real.reshape(f, nb, k)
-    a = np.empty((f, nb, k))
-    g = np.empty((f, nb, k, k))
-    for b in range(nb):
-        sel = bidx == b
-        xb = x[..., sel]
-        g[:, b] = np.einsum("fiw,fjw->fij", np.conj(xb), xb).real
-        a[:, b] = np.einsum("fiw,fw->fi", np.conj(xb), y[:, sel]).real
-    return g, a
-
-
-def _shared_design(x: np.ndarray, bidx: np.ndarray, nb: int):
-    """For keys ``x`` (K, M) shared by all frames: the per-band Gram matrices (nb, K, K) and the
-    matrix (M, nb * K) that gives every band's linear terms of frames ``y`` as ``Re(y @ it)``."""
-    k = x.shape[0]
-    g = np.empty((nb, k, k))
-    design = np.zeros((x.shape[1], nb, k), dtype=complex)
-    for b in range(nb):
-        sel = bidx == b
-        xb = x[:, sel]
-        g[b] = (np.conj(xb) @ xb.T).real
-        design[sel, b] = np.conj(xb).T
-    return g, design.reshape(x.shape[1], nb * k)
-
-
-def _band_scale(gb: np.ndarray, g: np.ndarray, opts: WeightOptions) -> np.ndarray:
-    """What a band's pull toward the coarser band is measured against: its own energy
-    (``trace(G_b) / K``), but never less than ``floor`` times the energy of all bands. A band in
-    which the keys carry next to nothing cannot tell the weights apart (its fit is rounding and
-    resampling noise), so there the coarser band's weights hold: a frame equal to a key keeps
-    that key's one-hot weights in every band.
-
-    gb (..., K, K); g (..., B, K, K) with the same leading axes.
-    """
-    k = gb.shape[-1]
-    own = np.trace(gb, axis1=-2, axis2=-1) / k
-    total = np.trace(g.sum(-3), axis1=-2, axis2=-1) / k
-    return np.maximum(own, opts.floor * total)
-
-
-def _solve_bands(g, a, opts: WeightOptions, method: str, growth=None) -> np.ndarray:
-    """Weights (F, B, K) from per-band systems; single collapses the bands into one."""
-    f, nb, k, _ = g.shape
-    shared = g.strides[0] == 0  # one Gram matrix for every frame (the joint form): keep it so
-    kw = dict(max_keys=opts.max_keys, nonneg=opts.nonneg, solver=opts.solver)
-    lower = bound(opts, k)
-    if shared and not opts.nonneg and (opts.max_keys is None or opts.max_keys >= k):
-        return solve_bands_affine(a, band_maps(g[0], opts, method, growth), lower, opts.solver)
-
-    def solve(gb, ab):
-        w = solve_weights(gb, ab, **kw)
-        return w if lower is None else within_bound(gb, ab, w, lower, opts.solver)
-
-    gsum = np.broadcast_to(g[0].sum(0), (f, k, k)) if shared else g.sum(1)
-    single = solve(gsum, a.sum(1))
-    if method == "single":
-        return single[:, None, :]
-    out = np.zeros((f, nb, k))
-    prior = single
-    for b in range(nb):
-        grow = 1.0 if growth is None else growth[b]
-        if shared:
-            lam0 = opts.regularize * grow * _band_scale(g[0, b], g[0], opts)
-            gb = np.broadcast_to(g[0, b] + lam0 * np.eye(k), (f, k, k))
-            lam = np.full(f, lam0)
-        else:
-            lam = opts.regularize * grow * _band_scale(g[:, b], g, opts)
-            gb = g[:, b] + lam[:, None, None] * np.eye(k)
-        ab = a[:, b] + lam[:, None] * prior
-        prior = solve(gb, ab)
-        out[:, b] = prior
-    return out
-
-
-def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> list:
-    """For one Gram matrix per band shared by all frames and only the constraint ``sum(w) = 1``,
-    each band's solution is affine in its linear terms: ``w = a_b @ P + q`` from the inverse of the
-    band's KKT matrix. Returns ``[(P, q, lam, G)]``: first the all-band (``single``) map, then one
-    per band with its pull ``lam`` toward the band before and its regularised Gram matrix ``G``
-    (for the rows a trust region must solve again).
-
-    g (nb, K, K).
-    """
-    nb, k, _ = g.shape
-
-    def affine(gb, lam):
-        s0 = np.trace(gb) / k  # the ridge of solve_weights, so both paths agree
-        kkt = np.zeros((k + 1, k + 1))
-        kkt[:k, :k] = gb + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
-        kkt[:k, k] = kkt[k, :k] = 1.0
-        inv = np.linalg.inv(kkt)
-        return inv[:k, :k].T, inv[:k, k], lam, gb
-
-    maps = [affine(g.sum(0), 0.0)]
-    if method == "single":
-        return maps
-    for b in range(nb):
-        lam = opts.regularize * (1.0 if growth is None else growth[b]) * _band_scale(g[b], g, opts)
-        maps.append(affine(g[b] + lam * np.eye(k), lam))
-    return maps
-
-
-def solve_bands_affine(a: np.ndarray, maps: list, lower: float | None = None,
-                       solver: str = "enumerate") -> np.ndarray:
-    """Weights (F, B, K) from linear terms ``a`` (F, nb, K) and :func:`band_maps`: the same
-    answer as :func:`_solve_bands` for shared, equality-only systems, one product per band. With
-    ``lower``, the rows that leave the trust region ``w >= lower`` are solved again under it."""
-
-    def solve(lin, p, q, g):
-        w = lin @ p + q
-        if lower is None:
-            return w
-        return within_bound(np.broadcast_to(g, (lin.shape[0],) + g.shape), lin, w, lower, solver)
-
-    p, q, _, g = maps[0]
-    prior = solve(a.sum(1), p, q, g)
-    if len(maps) == 1:
-        return prior[:, None, :]
-    out = np.empty(a.shape)
-    for b, (p, q, lam, g) in enumerate(maps[1:]):
-        prior = solve(a[:, b] + lam * prior, p, q, g)
-        out[:, b] = prior
-    return out
-
-
-def shrink_bands(w: np.ndarray, a: np.ndarray, g: np.ndarray, energy: np.ndarray, equations: int,
-                 strength: float) -> np.ndarray:
-    """Shrink each band's departure from the band before it by the evidence for it.
-
-    A band's own weights lower its residual by ``gain = d' G_b d`` (``d``: the departure from the
-    coarser band's weights, for the normal equations of that band). Fitting ``K - 1`` free
-    weights to noise alone lowers it by about ``sigma^2 (K - 1)``, with ``sigma^2`` the noise per
-    real equation, estimated per frame from the finest band's residual (that band is pulled hard
-    toward the coarser weights, so what it leaves is mostly noise). The departure is scaled by
-    ``max(0, 1 - strength sigma^2 (K - 1) / gain)`` (a James-Stein-like factor): kept where the
-    band explains far more than noise would, let go toward the coarser band where it does not.
-    The weights still sum to 1 and stay ``>= 0`` if they were.
-
-    Parameters
-    ----------
-    w : ndarray, shape (F, B, K)
-        Band weights; band 0 is left as it is.
-    a : ndarray, shape (F, B, K)
-        The bands' linear terms.
-    g : ndarray, shape (B, K, K)
-        The bands' Gram matrices (shared by the frames).
-    energy : ndarray, shape (F, B)
-        Each band's energy of the frame, ``||y_b||^2``.
-    equations : int
-        Real equations of the finest band (twice its coefficients).
-    strength : float
-        0 leaves the weights as they are.
-    """
-    f, nb, k = w.shape
-    if strength <= 0 or nb < 2:
-        return w
-    top = nb - 1
-    wt = w[:, top]
-    rss = energy[:, top] - 2 * np.sum(a[:, top] * wt, -1) + np.sum((wt @ g[top]) * wt, -1)
-    sigma2 = np.maximum(rss, 0.0) / max(1, equations - (k - 1))
-    out = w.copy()
-    prior = w[:, 0]
-    for b in range(1, nb):
-        d = w[:, b] - prior
-        gain = np.sum((d @ g[b]) * d, -1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            keep = np.clip(1.0 - strength * sigma2 * (k - 1) / gain, 0.0, 1.0)
-        keep = np.where(gain > 0, keep, 0.0)
-        out[:, b] = prior + keep[:, None] * d
-        prior = out[:, b]
-    return out
-
-
-def blend(keys: np.ndarray, weights: np.ndarray, bidx: np.ndarray, per_frame: bool = False) -> np.ndarray:
-    """Band-wise blend of key descriptors.
-
-    Parameters
-    ----------
-    keys : complex ndarray, shape (K, ..., N), or (F, K, ..., N) with ``per_frame``
-        Key descriptors (extra axes, e.g. parts, are carried along).
-    weights : ndarray, shape (F, B, K)
-    bidx : ndarray, shape (N,)
-        From :func:`band_index`; the mean ``w = 0`` takes the first band's weights.
-
-    Returns
-    -------
-    complex ndarray, shape (F, ..., N)
-    """
-    per_w = weights[:, np.maximum(bidx, 0), :]  # (F, N, K)
-    if per_frame:
-        return np.einsum("fwk,fk...w->f...w", per_w, keys)
-    return np.einsum("fwk,k...w->f...w", per_w, keys)
 
 
 def _rel_error(v, model):
@@ -500,9 +247,6 @@ def fit_weights(
         start_part_shift = rigid.part_shift / ratio
     else:
         start_part_shift = None
-    # from a chosen basin (a refit, or the basin chosen on the coarse copy) the similarity only
-    # moves locally: a search over every shift could leave the basin the sequence chose
-    local = True
     if start_part_shift is not None:
         opts = dataclasses.replace(opts, starts=1)
 
@@ -516,8 +260,8 @@ def fit_weights(
         flat_idx[::n] = 0  # relative means join the coarsest band
     kflat = kr.reshape(k, parts * n)
 
-    # Alternation from every start (a local method: one start can land in the wrong basin when
-    # the keys differ a lot); the start whose fit leaves the least error wins.
+    # Alternation from several starts (a local method: one start can land in the wrong basin when
+    # the keys differ a lot); which one each frame keeps is chosen at the end (core.track).
     n_starts = similarity.scale.shape[1]
     starts = min(n_starts, opts.starts) if opts.starts else n_starts
     # the best-fitting starts first; among equal fits (a round outline) the least turned
@@ -540,6 +284,8 @@ def fit_weights(
     member = (flat_idx[:, None] == np.arange(nb)[None, :]).astype(float)  # (P N, nb)
     shrink = opts.shrink if nb > 1 and (opts.max_keys is None or opts.max_keys >= k) else 0.0
     for it in range(opts.iterations + 1):
+        # eq. 15 (eq. 14 with one band): each band's weights for the similarity held fixed, by
+        # least squares against the frame brought back to the keys' pose and parametrisation
         u = shift(vrr, -m) / s[:, None, None]
         a = (u.reshape(-1, parts * n) @ design).real.reshape(-1, nb, k)
         w = solve_bands_affine(a, maps, bound(opts, k), opts.solver) if maps else _solve_bands(
@@ -550,14 +296,13 @@ def fit_weights(
             w = shrink_bands(w, a, g0, energy, int(2 * member[:, -1].sum()), shrink)
         if it == opts.iterations:
             break
+        # section 3.1, one similarity for the frame: that of the blend held fixed, moved only
+        # locally from the start's basin (a search over every shift could leave the basin the
+        # sequence is to choose between)
         b = (w.reshape(-1, nb * k) @ mix).reshape(-1, parts, n)
         if parts == 1:
-            if local:
-                s, m0 = local_similarity(vrr[:, 0], b[:, 0], m[:, 0])
-                m = m0[:, None]
-            else:
-                refit = fourier_similarity(vrr[:, 0], b, refine=1)
-                s, m = refit.scale[:, 0], refit.shift
+            s, m0 = local_similarity(vrr[:, 0], b[:, 0], m[:, 0])
+            m = m0[:, None]
         else:
             s, m = _rigid_parts(vrr, b, s, m)
     b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
@@ -658,112 +403,3 @@ def _bridge_jumps(v, s_keys, opts: WeightOptions, chosen):
     w[take], s[take], m[take] = extra.weights[pos], extra.scale[pos, 0], extra.part_shift[pos]
     t[take], err[take] = extra.translation[pos, 0], extra.error[pos]
     return w, s, m, t, err
-
-
-def retarget(target_keys: np.ndarray, fit: Fit) -> np.ndarray:
-    """Replay captured motion on registered target keys (paper section 3.3).
-
-    ``out(w) = sum_i W[band(w), i] * s_i * T_i(w)`` for ``w != 0``, and the mean
-    ``sum_i W[0, i] * (s_i * T_i(0) + t_i)``: a target key drawn where its source key is drawn
-    moves exactly as the source moves.
-
-    Parameters
-    ----------
-    target_keys : complex ndarray, shape (K, P, N)
-        Registered descriptors of the target's P contours in each of the K keys.
-    fit : Fit
-
-    Returns
-    -------
-    complex ndarray, shape (F, P, N)
-        Target descriptors per frame.
-    """
-    t_keys = np.asarray(target_keys, dtype=complex)
-    n = t_keys.shape[-1]
-    if n != 2 * fit.band_edges[-1]:
-        raise ValueError(f"target has {n} samples per contour, the motion was captured with {2 * fit.band_edges[-1]}")
-    bidx = band_index(n, fit.band_edges)
-    posed = fit.scale[:, :, None, None] * t_keys[None]  # (F, K, P, N)
-    out = np.einsum("fwk,fkpw->fpw", fit.weights[:, np.maximum(bidx, 0), :], posed)
-    w0 = fit.weights[:, 0, :]
-    out[..., 0] += np.einsum("fk,fk->f", w0, fit.translation)[:, None]
-    return out
-
-
-def model_contours(keys: np.ndarray, fit: Fit) -> np.ndarray:
-    """The fitted source model of each frame, as descriptors in frame coordinates.
-
-    Parameters
-    ----------
-    keys : complex ndarray, shape (K, N) or (K, P, N)
-        Registered source key descriptors.
-    fit : Fit
-
-    Returns
-    -------
-    complex ndarray, shape (F, N) or (F, P, N), like ``keys``
-    """
-    n = keys.shape[-1]
-    bidx = band_index(n, fit.band_edges) if len(fit.band_edges) > 1 else np.where(band_index(n, (n // 2,)) >= 0, 0, -1)
-    if fit.part_shift is not None:
-        k3 = keys if keys.ndim == 3 else keys[:, None, :]
-        b = blend(k3, fit.weights, bidx)  # (F, P, N), means blended with the first band
-        s = fit.scale[:, 0]
-        model = s[:, None, None] * shift(b, fit.part_shift)
-        model[..., 0] += fit.translation[:, :1]
-        return model if keys.ndim == 3 else model[:, 0]
-    kc = keys.copy()
-    kc[:, 0] = 0
-    posed = fit.scale[..., None] * shift(kc[None], fit.shift)
-    model = blend(posed, fit.weights, bidx, per_frame=True)
-    model[:, 0] = np.einsum("fk,fk->f", fit.weights[:, 0], fit.scale * keys[None, :, 0] + fit.translation)
-    return model
-
-
-def reparametrise_series(frames: np.ndarray, model: np.ndarray | None, cutoff: int | None = None,
-                         oversample: int = 4) -> np.ndarray:
-    """Resample frames, given as descriptors, with the arc-length spacing of their fitted model
-    (``model=None``: evenly, by the arc length of the frame's own low-passed outline).
-
-    Like :func:`reparametrise`, but arc length is measured on the frame's series low-passed to
-    ``|w| <= cutoff`` (default ``N/4``), so that noise on the outline does not bend the new
-    spacing, and the new samples are taken from the full series.
-
-    Parameters
-    ----------
-    frames : complex ndarray, shape (F, N)
-        Frame descriptors (from samples equally spaced in arc length).
-    model : complex ndarray, shape (F, N), or None
-        Fitted model contours in frame coordinates and parametrisation. None: the new samples
-        are evenly spaced along the low-passed outline, so that noise, which lengthens an
-        outline where it wiggles, does not bend the spacing.
-
-    Returns
-    -------
-    complex ndarray, shape (F, N)
-        New frame samples.
-    """
-    from .contour import arc_fraction
-    from .fourier import contour, frequencies
-
-    f, n = frames.shape
-    cutoff = n // 4 if cutoff is None else cutoff
-    low = np.where(np.abs(frequencies(n)) <= cutoff, frames, 0)
-    m = n * oversample
-    both = contour(np.concatenate([low, frames]), m)  # (2F, M): one inverse FFT for the two
-    frac_low = arc_fraction(both[:f])  # smooth arc fraction at u = j / M
-    dense = both[f:]
-    # where the model's samples fall, (F, N); or evenly along the smooth outline
-    target = arc_fraction(model) if model is not None else np.broadcast_to(np.arange(n) / n, (f, n))
-    # one np.interp for all frames: row i is moved to [2i, 2i + 1], so the rows cannot mix
-    offset = 2.0 * np.arange(f)[:, None]
-    frac = np.concatenate([frac_low, np.ones((f, 1))], axis=1) + offset
-    grid = np.broadcast_to(np.arange(m + 1) / m, (f, m + 1))
-    ui = np.interp((target + offset).ravel(), frac.ravel(), grid.ravel()).reshape(f, n)
-    # linear interpolation between the dense samples, which are equally spaced in u
-    pos = ui * m
-    j = np.minimum(pos.astype(int), m - 1)
-    t = pos - j
-    closed = np.concatenate([dense, dense[:, :1]], axis=1)
-    lo = np.take_along_axis(closed, j, 1)
-    return lo + t * (np.take_along_axis(closed, j + 1, 1) - lo)

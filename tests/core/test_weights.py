@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from svgretarget.api import capture_retarget
-from svgretarget.core.weights import WeightOptions, band_index, default_band_edges
+from svgretarget.core.bands import band_index, default_band_edges
+from svgretarget.core.options import WeightOptions
 from svgretarget.testing import blob_scenario, redraw, scenario_error
 
 #: Exact blends in arc-length correspondence are the construction re-parametrisation is for (the
@@ -114,7 +115,7 @@ def test_bbox_start_and_quadprog_constraints_in_the_joint_form():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_shared_band_maps_equal_the_general_solver(method, seed):
     # the joint form's fast path (one affine map per band) against support enumeration per frame
-    from svgretarget.core.weights import _solve_bands
+    from svgretarget.core.bands import _solve_bands
 
     rng = np.random.default_rng(seed)
     k, nb, f = 5, 4, 7
@@ -155,7 +156,7 @@ def test_band_shrinkage_helps_on_noise_and_leaves_clean_blends_alone():
 
 
 def test_shrink_factor_keeps_strong_bands_and_drops_noise_level_ones():
-    from svgretarget.core.weights import shrink_bands
+    from svgretarget.core.bands import shrink_bands
 
     rng = np.random.default_rng(0)
     f, nb, k, eq = 4, 3, 4, 100
