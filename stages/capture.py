@@ -11,11 +11,11 @@ import numpy as np
 
 from svgretarget.config import option
 from svgretarget.core.fourier import contour, descriptors
-from svgretarget.core.similarity import bbox_similarity, fourier_similarity
-from svgretarget.core.track import TrackOptions
 from svgretarget.core.options import WeightOptions
 from svgretarget.core.reparametrise import reparametrise_series
 from svgretarget.core.retarget import model_contours
+from svgretarget.core.similarity import bbox_similarity, fourier_similarity
+from svgretarget.core.track import TrackOptions
 from svgretarget.core.weights import fit_weights
 from svgretarget.pipeline import Job, core_rows, drop_context, join_rows, take_rows
 
