@@ -1,4 +1,5 @@
-"""``write``: writes the frames, the animation, the layered file and the motion a job asks for."""
+"""``write``: writes the frames, the animations (SMIL and Lottie), the layered file and the motion a
+job asks for."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from svgretarget.config import option
 from svgretarget.core.curves import hermite
 from svgretarget.errors import InputError
 from svgretarget.io import manifest, motion
+from svgretarget.io.lottieout import KeyframeStore, closing_keyframes, keyframes, lottie_pieces
 from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, animation_pieces, atomic_write, layered_shell,
                                    metadata, with_path_data)
 from svgretarget.outputs import frame_ids, motion_of, output_digest_of, output_parts, segment_counts
@@ -31,8 +33,8 @@ class WriteConfig:
     tolerance: float = option(0.1, "largest deviation of the Béziers from the retargeted outline, in "
                                    "user units", min=1e-6)
     precision: int = option(3, "decimal places of coordinates", min=0, max=12)
-    interpolate: bool = option(False, "tween the animation linearly between frames instead of "
-                                      "holding each for 1/fps s")
+    interpolate: bool = option(False, "tween the animations (SMIL and Lottie) linearly between frames "
+                                      "instead of holding each for 1/fps s")
 
 
 @dataclass
@@ -52,7 +54,7 @@ class _Pending:
 
 
 class Write:
-    """Write the frames, the animation, the layered file and the motion the job asks for.
+    """Write the frames, the animations (SMIL, Lottie), the layered file and the motion the job asks for.
 
     It takes the frames in batches (``begin``, ``add`` per batch, ``finish``), so a long
     sequence is never all in memory: the retargeted rows wait in a temporary file until the
@@ -79,7 +81,7 @@ class Write:
         out = job.spec.output
         if out.frames and os.path.exists(out.frames) and not os.path.isdir(out.frames):
             raise InputError(f"output.frames: {out.frames} exists and is not a folder")
-        for key in ("animation", "layered", "motion"):
+        for key in ("animation", "layered", "lottie", "motion"):
             path = getattr(out, key)
             if path and os.path.isdir(path):
                 raise InputError(f"output.{key}: {path} is a folder, expected a file name")
@@ -107,15 +109,16 @@ class Write:
         count = state.rows
         numbers, labels = frame_ids(job)
         planned = [os.path.join(out.frames, f"frame-{num:04d}.svg") for num in numbers] if out.frames else []
-        planned += [getattr(out, k) for k in ("animation", "layered", "motion") if getattr(out, k)]
+        planned += [getattr(out, k) for k in ("animation", "layered", "lottie", "motion") if getattr(out, k)]
         # refuse before writing anything, so a refused run changes nothing
         manifest.check(planned, job.spec.force)
-        meta = metadata(__version__, self.digest(job))
+        digest = self.digest(job)
+        meta = metadata(__version__, digest)
         done = _Written()
         complete = False
         try:
             with tempfile.TemporaryDirectory(prefix="svgretarget-") as tmp, contextlib.ExitStack() as files:
-                first, values, layers = self._frames(state, job, planned, meta, tmp, files, done)
+                first, values, layers, keys = self._frames(state, job, planned, meta, tmp, files, done)
                 if out.animation:
                     pieces = animation_pieces(job.page, first, count, out.fps, prec, self.config.interpolate, meta)
                     closing = [p.d for p in first] if self.config.interpolate else None
@@ -123,6 +126,11 @@ class Write:
                 if out.layered:
                     head, tail = layered_shell(job.page, meta)
                     done.add(out.layered, atomic_write(out.layered, _stream_pieces([head, 0, tail], [layers])))
+                if out.lottie:
+                    pieces = lottie_pieces(job.page, first, count, out.fps, self.config.interpolate,
+                                           f"svgretarget {__version__}", digest)
+                    closing = closing_keyframes(first, count, prec) if self.config.interpolate else None
+                    done.add(out.lottie, atomic_write(out.lottie, keys.stream(pieces, closing)))
             if out.motion:
                 done.add(out.motion, atomic_write(out.motion, motion.to_json(motion_of(job))))
             complete = True
@@ -135,8 +143,9 @@ class Write:
         return dataclasses.replace(job, written=tuple(done.paths))
 
     def _frames(self, state, job, planned, meta, tmp, files, done):
-        """Write the frame files, batch by batch; the animation's values and the layered file's
-        layers go to temporary files. Returns the first frame's parts and those files.
+        """Write the frame files, batch by batch; the animation's values, the layered file's
+        layers and the Lottie keyframes go to temporary files. Returns the first frame's parts
+        and those files.
 
         A thread writes the files (the renames of atomic writes wait on the file system) while
         this one formats the next frames; the bytes and the order of the manifest do not depend
@@ -148,6 +157,7 @@ class Write:
         first = template = layer = None
         values: list = []
         layers = files.enter_context(open(os.path.join(tmp, "layers"), "w+", encoding="utf-8")) if out.layered else None
+        keys = KeyframeStore(files.enter_context(open(os.path.join(tmp, "lottie"), "w+b"))) if out.lottie else None
         pending: collections.deque = collections.deque()
         with ThreadPoolExecutor(1, thread_name_prefix="svgretarget-write") as pool:
             try:
@@ -178,6 +188,8 @@ class Write:
                             fh.write(p.d if i == 0 else ";" + p.d)
                         if layers:
                             layers.write(layer.fill([p.d for p in parts], labels[i], i))
+                        if keys:
+                            keys.add(keyframes(parts, i, prec, self.config.interpolate))
                         job.tick("write", i + 1, state.rows)
                 while pending:
                     done.add(pending[0][0], pending.popleft()[1].result())
@@ -188,7 +200,7 @@ class Write:
                     if not fut.cancelled() and fut.exception() is None:
                         done.add(path, fut.result())
                 raise
-        return first, values, layers
+        return first, values, layers, keys
 
     def digest(self, job: Job, registry: StageRegistry | None = None) -> str:
         """The job digest written into every output's metadata (see

@@ -182,7 +182,8 @@ class OutputSpec:
     animation: str | None = option(None, "file for one animated SVG (SMIL)")
     layered: str | None = option(None, "file for one Inkscape SVG with a layer per frame")
     motion: str | None = option(None, "file for the captured motion (JSON), to apply to other targets")
-    fps: float = option(12.0, "frames per second of the animation", min=0.001)
+    fps: float = option(12.0, "frames per second of the animations (SMIL and Lottie)", min=0.001)
+    lottie: str | None = option(None, "file for one Lottie animation (JSON), a shape layer per part")
 
 
 @dataclass(frozen=True)
@@ -252,8 +253,8 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
     if "target" not in top:
         errors.append("target: required key is missing")
     out = build(OutputSpec, top.get("output") or {}, "output", errors)
-    if out is not None and not (out.frames or out.animation or out.layered or out.motion):
-        errors.append("output: nothing to write: give output.frames, animation, layered or motion")
+    if out is not None and not (out.frames or out.animation or out.layered or out.motion or out.lottie):
+        errors.append("output: nothing to write: give output.frames, animation, layered, lottie or motion")
     steps = []
     items = DEFAULT_PIPELINE if raw_pipeline is None else raw_pipeline
     if not isinstance(items, (list, tuple)) or not items:
@@ -282,7 +283,8 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
     src = dataclasses.replace(src, keys=_abs(base, src.keys), frames=_abs(base, src.frames))
     tgt = dataclasses.replace(tgt, keys=_abs(base, tgt.keys))
     out = dataclasses.replace(out, frames=_abs(base, out.frames), animation=_abs(base, out.animation),
-                              layered=_abs(base, out.layered), motion=_abs(base, out.motion))
+                              layered=_abs(base, out.layered), motion=_abs(base, out.motion),
+                              lottie=_abs(base, out.lottie))
     job = JobSpec(src, tgt, out, tuple(steps), base)
     if check:
         from .pipeline import check_order
