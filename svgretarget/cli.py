@@ -69,6 +69,7 @@ class _Progress:
 
 FORCE = typer.Option(False, "--force", help="Overwrite files in the outputs that svgretarget did not write.")
 SKIP = typer.Option(False, "--skip-bad-frames", help="Report and skip frames that cannot be used, instead of stopping.")
+LOTTIE = typer.Option(None, "--lottie", help="Also write one Lottie animation (JSON), a shape layer per part.")
 WORKERS = typer.Option(0, "--workers", "-j", min=0, help="Processes to spread the frames over; 0: one per core "
                        "(same bytes out with any number).")
 
@@ -132,6 +133,7 @@ def retarget(
     animation: Optional[str] = typer.Option(None, "--animation", help="Also write one animated SVG."),
     layered: Optional[str] = typer.Option(None, "--layered", help="Also write one Inkscape file, a layer per frame."),
     motion: Optional[str] = typer.Option(None, "--motion", help="Also save the captured motion (JSON)."),
+    lottie: Optional[str] = LOTTIE,
     fps: float = typer.Option(12.0, "--fps", help="Frames per second of the animation."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     force: bool = FORCE,
@@ -142,7 +144,8 @@ def retarget(
     from .config import parse_job
 
     data = {"source": {"keys": source_keys, "frames": frames}, "target": {"keys": target_keys},
-            "output": {"frames": out, "animation": animation, "layered": layered, "motion": motion, "fps": fps}}
+            "output": {"frames": out, "animation": animation, "layered": layered, "motion": motion, "lottie": lottie,
+                       "fps": fps}}
     try:
         _run(parse_job(data, os.getcwd(), "command line"), quiet, force, skip_bad_frames, workers)
     except SvgRetargetError as exc:
@@ -192,6 +195,7 @@ def apply(
     out: Optional[str] = typer.Option(None, "--out", "-o", help="Folder for the frames."),
     animation: Optional[str] = typer.Option(None, "--animation", help="Also write one animated SVG."),
     layered: Optional[str] = typer.Option(None, "--layered", help="Also write one Inkscape file, a layer per frame."),
+    lottie: Optional[str] = LOTTIE,
     fps: float = typer.Option(12.0, "--fps", help="Frames per second of the animation."),
     precision: int = typer.Option(3, "--precision", help="Decimal places of coordinates."),
     polyline: bool = typer.Option(False, "--polyline", help="Write polygons instead of Béziers."),
@@ -205,7 +209,8 @@ def apply(
     try:
         bar = _Progress(quiet)
         try:
-            job = api.apply(motion_file, target_keys, OutputSpec(out, animation, layered, None, fps),
+            output = OutputSpec(frames=out, animation=animation, layered=layered, fps=fps, lottie=lottie)
+            job = api.apply(motion_file, target_keys, output,
                             {"precision": precision, "curves": "polyline" if polyline else "bezier"},
                             force, bar, os.getcwd())
         finally:
