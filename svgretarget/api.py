@@ -101,6 +101,13 @@ def apply(motion_file: str, target_keys: str, output: OutputSpec, write_options:
     The target goes through the same load, sample, register, retarget and write stages as in a
     run (sampled like the capture), so the bytes are the same as the run's.
     """
+    return run_from(apply_job(motion_file, target_keys, output, write_options, force, progress, base_dir))
+
+
+def apply_job(motion_file: str, target_keys: str, output: OutputSpec, write_options: dict | None = None,
+              force: bool = False, progress=None, base_dir: str = ".") -> Job:
+    """The job :func:`apply` runs, not yet run: its spec, and the motion loaded into it (the
+    batch command uses it to check a job's outputs before running it)."""
     from .config import parse_job
     from .io import motion
 
@@ -113,4 +120,4 @@ def apply(motion_file: str, target_keys: str, output: OutputSpec, write_options:
     spec = dataclasses.replace(spec, source=None, force=force)
     job = Job(spec=spec, fit=mo.fit, page=mo.page, frame_numbers=mo.frame_numbers, frame_labels=mo.frame_labels,
               capture_digest=mo.digest, key_labels=mo.keys, motion_file=motion_file, progress=progress)
-    return run_from(job)
+    return job
