@@ -216,6 +216,55 @@ def apply(
 
 
 @app.command()
+def batch(
+    jobs: Optional[List[str]] = typer.Argument(None, metavar="JOB.yaml ...", help="Job files, globs of them "
+                                               "(quoted), or batch files (YAML: a list of job files)."),
+    motions: Optional[str] = typer.Option(None, "--motions", help="Glob of motion files (JSON) to apply ..."),
+    targets: Optional[str] = typer.Option(None, "--targets", help="... to every target of this glob ..."),
+    out: Optional[str] = typer.Option(None, "--out", "-o", help="... into OUT/<motion>/<target>/."),
+    animation: bool = typer.Option(False, "--animation", help="With --motions: also write animation.svg there."),
+    fps: float = typer.Option(12.0, "--fps", help="With --motions: frames per second of the animation."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="tcp://HOST:PORT of a running Dask "
+                                            "scheduler (default: a local cluster)."),
+    workers: int = typer.Option(0, "--workers", "-j", min=0, help="Worker processes of the local cluster; "
+                                "0: one per core."),
+    resume: bool = typer.Option(False, "--resume", help="Skip jobs whose outputs are complete and unchanged."),
+    report: Optional[str] = typer.Option(None, "--report", help="Write a JSON report: per job status, "
+                                         "seconds, frames, error."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+    force: bool = FORCE,
+):
+    """Run many jobs (or every motion on every target) on Dask: a local cluster or a scheduler."""
+    from . import batch as b
+
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        typer.echo(f"error: {b.INSTALL_HINT}", err=True)
+        raise typer.Exit(1)
+    if scheduler and workers:
+        raise typer.BadParameter("--workers sizes the local cluster; a running scheduler has its own workers")
+    try:
+        todo = b.collect(jobs or [], motions, targets, out, animation, fps)
+        bar = b.Progress(len(todo), quiet)
+        try:
+            results = b.run_batch(todo, scheduler, workers, force, resume, bar)
+        finally:
+            bar.close()
+        if report:
+            b.write_report(report, results)
+    except SvgRetargetError as exc:
+        _fail(exc)
+    failed = [r for r in results if r.status == "failed"]
+    for r in failed:
+        typer.echo(f"error: {r.job}: {r.error}", err=True)
+    if not quiet:
+        counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped", "failed")}
+        typer.echo(f"{len(results)} jobs: " + ", ".join(f"{n} {s}" for s, n in counts.items() if n))
+    raise typer.Exit(1 if failed else 0)
+
+
+@app.command()
 def preview(
     job_file: str = typer.Argument(..., metavar="JOB.yaml"),
     out: str = typer.Option(..., "--out", "-o", help="The HTML file to write."),

@@ -1,0 +1,472 @@
+"""Many jobs at once on Dask distributed: the ``batch`` command as functions.
+
+A batch is a list of :class:`BatchJob`: job files (each run exactly as ``svgretarget run`` runs
+it) and motion x target pairs (each applied exactly as ``svgretarget apply`` applies it). The
+client validates every job first; then each job is one Dask task, run on a worker process with
+``workers=1`` inside (a worker is already one of many processes). A task never raises: a job's
+failure comes back as its result, so one broken job never stops the others. A worker lost
+mid-job is the scheduler's to handle: it runs the task again elsewhere (on the local cluster,
+once; on a cluster of yours, as often as its ``distributed.scheduler.allowed-failures`` says),
+then reports the job as failed.
+
+Dask is imported only inside :func:`run_batch`, so the rest of this module (collecting and
+validating jobs, running one job) works without it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import glob as globmod
+import json
+import os
+import socket
+import sys
+import time
+import uuid
+from dataclasses import dataclass
+
+from .errors import ConfigError, SvgRetargetError
+
+INSTALL_HINT = "svgretarget batch needs Dask distributed: pip install 'svgretarget[dask]'"
+
+
+@dataclass(frozen=True)
+class BatchJob:
+    """One job of a batch: a job file, or a saved motion applied to a target into ``out``."""
+
+    name: str  # what the messages and the report call it: the job file, or "MOTION -> TARGET"
+    job_file: str | None = None
+    motion: str | None = None
+    target: str | None = None
+    out: str | None = None  # the folder for an applied motion's frames (OUT/<motion>/<target>)
+    animation: bool = False  # also write OUT/<motion>/<target>/animation.svg
+    fps: float = 12.0
+
+
+@dataclass
+class Result:
+    """What became of one job: ``status`` is ``done``, ``skipped`` (``--resume``: its outputs
+    were complete and unchanged) or ``failed`` with a one-line ``error``."""
+
+    job: str
+    status: str
+    seconds: float = 0.0
+    frames: int = 0
+    error: str | None = None
+    worker: str | None = None
+    pid: int | None = None
+
+
+# --- collecting the jobs ---------------------------------------------------------------------
+
+def _is_glob(p: str) -> bool:
+    return any(ch in p for ch in "*?[")
+
+
+def _expand(pattern: str, what: str, problems: list[str]) -> list[str]:
+    if not _is_glob(pattern):
+        return [pattern]
+    found = sorted(f for f in globmod.glob(pattern) if os.path.isfile(f))
+    if not found:
+        problems.append(f"{pattern}: no {what} match this pattern")
+    return found
+
+
+def _read_yaml(path: str):
+    import yaml
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.safe_load(fh)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return None  # load_job says what is wrong with it, as for any job
+
+
+def _batch_file_entries(path: str, data, problems: list[str]) -> list[str] | None:
+    """The job files a batch file lists (``[a.yaml, ...]`` or ``{jobs: [...]}``; relative to
+    the batch file, globs allowed); ``None`` when ``data`` is not a batch file."""
+    if isinstance(data, dict) and "jobs" in data:
+        extra = sorted(set(data) - {"jobs"})
+        if extra:
+            problems.append(f"{path}: {extra[0]}: unknown key; a batch file has only 'jobs'")
+        items = data["jobs"]
+    elif isinstance(data, list):
+        items = data
+    else:
+        return None
+    if not isinstance(items, list) or not all(isinstance(i, str) for i in items):
+        problems.append(f"{path}: jobs: expected a list of job files (paths or globs), got {items!r}")
+        return []
+    base = os.path.dirname(path)
+    out = []
+    for item in items:
+        p = os.path.expanduser(item)
+        out += _expand(p if os.path.isabs(p) else os.path.join(base, p), "job files", problems)
+    return out
+
+
+def collect(args: list[str], motions: str | None = None, targets: str | None = None, out: str | None = None,
+            animation: bool = False, fps: float = 12.0) -> list[BatchJob]:
+    """The jobs of a command line: job files, globs of them and batch files in ``args``; and every
+    motion of the glob ``motions`` applied to every target of ``targets`` into ``out``.
+
+    Raises
+    ------
+    ConfigError
+        Naming each argument that gives no job, and each pair of jobs writing to one place.
+    """
+    problems: list[str] = []
+    files: list[str] = []
+    for arg in args:
+        for path in _expand(arg, "job files", problems):
+            listed = _batch_file_entries(path, _read_yaml(path), problems) \
+                if path.lower().endswith((".yaml", ".yml")) else None
+            files += [path] if listed is None else listed
+    jobs = [BatchJob(f, job_file=f) for f in files]
+    if (motions is None) != (targets is None) or (motions is not None and not out):
+        problems.append("--motions, --targets and --out go together")
+    elif motions is not None:
+        ms = _expand(motions, "motion files", problems)
+        ts = _expand(targets, "target files", problems)
+        for m in ms:
+            for t in ts:
+                folder = os.path.join(out, _stem(m), _stem(t))
+                jobs.append(BatchJob(f"{m} -> {t}", motion=m, target=t, out=folder, animation=animation, fps=fps))
+    if not jobs and not problems:
+        problems.append("no jobs: give job files, globs or batch files, or --motions and --targets")
+    if problems:
+        raise ConfigError(problems)
+    return jobs
+
+
+def _stem(path: str) -> str:
+    name = os.path.basename(path)
+    for suffix in (".svgz", ".svg", ".json"):
+        if name.lower().endswith(suffix):
+            return name[: -len(suffix)]
+    return os.path.splitext(name)[0]
+
+
+# --- validating and running one job (on the client, and on a worker) --------------------------
+
+def spec_of(job: BatchJob, force: bool = False):
+    """The pipeline :class:`~svgretarget.pipeline.Job` a batch job runs, not yet run: for a job
+    file, as ``svgretarget run`` builds it (``load_job``, then ``force`` and one process); for a
+    motion and a target, as ``svgretarget apply -o OUT/<motion>/<target>`` does.
+
+    Raises
+    ------
+    SvgRetargetError
+        A config error of the job file, or a motion file that cannot be read.
+    """
+    from .pipeline import Job
+
+    if job.job_file is not None:
+        from .config import load_job
+
+        spec = dataclasses.replace(load_job(job.job_file), force=force, workers=1)
+        return Job(spec=spec)
+    from .api import apply_job
+    from .config import OutputSpec
+
+    anim = os.path.join(job.out, "animation.svg") if job.animation else None
+    if not os.path.isfile(job.target):
+        raise ConfigError([f"target keys: no such file: {job.target}"], job.name)
+    return apply_job(job.motion, job.target, OutputSpec(job.out, anim, None, None, job.fps), {}, force,
+                     None, os.getcwd())
+
+
+def validate(jobs: list[BatchJob], force: bool = False) -> list:
+    """Check every job before any runs and return their pipeline jobs (see :func:`spec_of`); a
+    :class:`ConfigError` lists every bad job's problems (each line starts with the job), and each
+    place two jobs would both write."""
+    problems: list[str] = []
+    owners: dict[str, tuple] = {}
+    pjobs = []
+    for job in jobs:
+        try:
+            pjob = spec_of(job, force)
+        except SvgRetargetError as exc:
+            lines = getattr(exc, "problems", None) or [str(exc)]
+            problems += [f"{job.name}: {line}" for line in lines]
+            continue
+        spec = pjob.spec
+        out = spec.output
+        for place in (out.frames, out.animation, out.layered, out.motion):
+            if place is None:
+                continue
+            other = owners.setdefault(os.path.abspath(place), (len(pjobs), job.name))
+            if other[0] != len(pjobs):
+                problems.append(f"{job.name}: writes {place}, as {other[1]} does")
+        pjobs.append(pjob)
+    if problems:
+        raise ConfigError(problems)
+    return pjobs
+
+
+def planned_outputs(pjob) -> list[str]:
+    """Every file a job will write (frames, animation, layered file, motion), before it runs."""
+    spec = pjob.spec
+    out = spec.output
+    paths = []
+    if out.frames:
+        numbers = pjob.frame_numbers
+        if not numbers:
+            from .io.frames import FrameSource
+
+            numbers = range(1, len(FrameSource(spec.source.frames)) + 1)
+        paths += [os.path.join(out.frames, f"frame-{n:04d}.svg") for n in numbers]
+    return paths + [getattr(out, k) for k in ("animation", "layered", "motion") if getattr(out, k)]
+
+
+def outputs_complete(pjob) -> bool:
+    """Whether a job's outputs are all there, listed in their folders' manifests with the bytes
+    svgretarget wrote, and written by this job on these inputs (the digest in each file's
+    metadata, or the motion's, is the one the job would write now)."""
+    from .io import manifest
+    from .outputs import capture_digest_of, output_digest_of
+
+    spec = pjob.spec
+    try:
+        paths = planned_outputs(pjob)
+    except SvgRetargetError:
+        return False
+    if not all(os.path.isfile(p) for p in paths):
+        return False
+    for p in paths:
+        if os.path.basename(p) not in manifest.read(os.path.dirname(os.path.abspath(p))):
+            return False
+    if manifest.foreign(paths):  # changed since it was written
+        return False
+    job_mark = f'job="{output_digest_of(pjob)}"'.encode()
+    for p in paths:
+        with open(p, "rb") as fh:
+            data = fh.read()
+        if p == spec.output.motion:
+            try:
+                if json.loads(data).get("inputs") != (pjob.capture_digest or capture_digest_of(spec)):
+                    return False
+            except (ValueError, AttributeError):
+                return False
+        elif job_mark not in data:
+            return False
+    return True
+
+
+def _inputs(pjob) -> list[str]:
+    spec = pjob.spec
+    paths = [spec.target.keys] + ([pjob.motion_file] if pjob.motion_file else [])
+    if spec.source is not None:
+        paths += [spec.source.keys] + ([] if _is_glob(spec.source.frames) else [spec.source.frames])
+    return [os.path.abspath(p) for p in paths]
+
+
+def _output_tops(pjob) -> list[str]:
+    """For each output place of a job, its nearest folder that exists (where it will be made)."""
+    out = pjob.spec.output
+    tops = []
+    for place in (out.frames, out.animation, out.layered, out.motion):
+        if place is None:
+            continue
+        top = os.path.abspath(place if place == out.frames else os.path.dirname(place))
+        while not os.path.exists(top) and os.path.dirname(top) != top:
+            top = os.path.dirname(top)
+        tops.append(top)
+    return tops
+
+
+@dataclass(frozen=True)
+class Reach:
+    """What a worker must see of a job that the client sees: its job file, its inputs, and a
+    probe file the client left in each output's nearest existing folder (a folder of the same
+    name on another disk would take the outputs where nobody looks for them)."""
+
+    job: str
+    files: tuple  # job file and inputs, as the client sees them
+    probes: tuple  # (output folder, probe file in it)
+
+
+def reach_of(job: BatchJob, pjob, probe_name: str) -> Reach:
+    """The :class:`Reach` of a job as this (the client's) machine sees it; makes the probes."""
+    files = ([os.path.abspath(job.job_file)] if job.job_file else []) + _inputs(pjob)
+    probes = []
+    for top in dict.fromkeys(_output_tops(pjob)):
+        probe = os.path.join(top, probe_name)
+        try:
+            if not os.path.exists(probe):
+                with open(probe, "w"):
+                    pass
+        except OSError:
+            continue  # not writable here either: the job fails on its own, naming it
+        probes.append((top, probe))
+    return Reach(job.name, tuple(p for p in files if os.path.exists(p)), tuple(probes))
+
+
+def preflight(reaches: list[Reach]) -> list[str]:
+    """Run on each worker: ``JOB: PATH ...`` for each path of a job that the client reaches and
+    this machine does not."""
+    host = socket.gethostname()
+    lines = []
+    for r in reaches:
+        lines += [f"{r.job}: {p} is not reachable from the worker on {host}" for p in r.files
+                  if not os.path.exists(p)]
+        for top, probe in r.probes:
+            if not os.path.exists(probe):
+                lines.append(f"{r.job}: output folder {top} is not the client's folder on the worker on {host} "
+                             f"(outputs must be reachable from the workers)")
+            elif not os.access(top, os.W_OK | os.X_OK):
+                lines.append(f"{r.job}: output folder {top} is not writable on the worker on {host}")
+    return lines
+
+
+def run_one(job: BatchJob, force: bool = False, resume: bool = False) -> Result:
+    """Run one job in this process, the way ``run`` (or ``apply``) does, single-process; never
+    raises: a failure is a ``failed`` result with the one-line error."""
+    from threadpoolctl import threadpool_limits
+
+    from .pipeline import run_from
+
+    t0 = time.perf_counter()
+    where = {"pid": os.getpid()}
+    try:
+        from distributed import get_worker
+
+        where["worker"] = get_worker().address
+    except (ImportError, ValueError):
+        pass
+    try:
+        pjob = spec_of(job, force)
+        if resume and outputs_complete(pjob):
+            return Result(job.name, "skipped", time.perf_counter() - t0, **where)
+        # one of several processes: a multi-threaded BLAS in each would fight over the cores
+        with threadpool_limits(1):
+            done = run_from(pjob)
+        frames = sum(1 for p in done.written if os.path.basename(p).startswith("frame-"))
+        return Result(job.name, "done", time.perf_counter() - t0, frames, **where)
+    except SvgRetargetError as exc:
+        error = " ".join(str(exc).split())
+    except Exception as exc:  # a bug, not a job's fault: still only this job fails
+        error = " ".join(f"{type(exc).__name__}: {exc}".split())
+    return Result(job.name, "failed", time.perf_counter() - t0, error=error, **where)
+
+
+# --- the batch on a cluster ------------------------------------------------------------------
+
+class Progress:
+    """``batch [#####.....] 12/40 done, 1 failed`` on stderr, on a terminal and unless quiet."""
+
+    def __init__(self, total: int, quiet: bool = False, stream=None):
+        self.total = total
+        self.stream = stream or sys.stderr
+        self.show = not quiet and self.stream.isatty()
+        self.done = self.failed = 0
+
+    def __call__(self, result: Result) -> None:
+        self.done += 1
+        self.failed += result.status == "failed"
+        if self.show:
+            fill = int(30 * self.done / max(self.total, 1))
+            fails = f", {self.failed} failed" if self.failed else ""
+            self.stream.write(f"\r     batch [{'#' * fill}{'.' * (30 - fill)}] {self.done}/{self.total} done{fails}\033[K")
+            self.stream.flush()
+
+    def close(self) -> None:
+        if self.show and self.done:
+            self.stream.write("\n")
+
+
+def run_batch(jobs: list[BatchJob], scheduler: str | None = None, workers: int = 0, force: bool = False,
+              resume: bool = False, on_result=None, timeout: float = 60.0) -> list[Result]:
+    """Validate every job, then run them all on Dask and return their results in job order.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a running scheduler; default: a local cluster of ``workers``
+        processes (0: one per core), one thread each.
+    on_result : callable, optional
+        Called with each :class:`Result` as it comes in (a progress bar).
+    timeout : float
+        Seconds to wait for a first worker of a running scheduler.
+
+    Raises
+    ------
+    ConfigError
+        Before anything runs: every bad job, or every path a worker cannot reach.
+    ImportError
+        Without Dask distributed (:data:`INSTALL_HINT` says how to get it).
+    """
+    import dask
+    from distributed import Client, LocalCluster, as_completed
+
+    pjobs = validate(jobs, force)
+    probe_name = f".svgretarget-probe-{uuid.uuid4().hex[:12]}"
+    reaches = [reach_of(job, pjob, probe_name) for job, pjob in zip(jobs, pjobs)]
+    cluster = client = None
+    try:
+        if scheduler is None:
+            n = workers or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+            # a job lost with its worker runs once more, then counts as failed
+            with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                       host="127.0.0.1", silence_logs=40)
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(scheduler, timeout=timeout)
+            except (OSError, ValueError) as exc:
+                raise SvgRetargetError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
+        try:
+            client.wait_for_workers(1, timeout=timeout)
+        except (TimeoutError, OSError):
+            raise SvgRetargetError(f"no worker joined the scheduler within {timeout:g} s") from None
+        # outputs must be reachable from the workers: say which are not before anything runs
+        seen = client.run(preflight, reaches)
+        problems = sorted({line for lines in seen.values() for line in lines})
+        if problems:
+            raise ConfigError(problems)
+        for r in reaches:
+            for _, probe in r.probes:
+                _unlink(probe)
+        futures = {client.submit(run_one, job, force, resume, key=f"svgretarget-batch-{probe_name[-12:]}-{i}",
+                                 pure=False): i for i, job in enumerate(jobs)}
+        results: list[Result | None] = [None] * len(jobs)
+        for fut in as_completed(futures):
+            i = futures[fut]
+            try:
+                res = fut.result()
+            except Exception as exc:  # the task's worker died (more often than allowed)
+                res = Result(jobs[i].name, "failed",
+                             error=" ".join(f"lost its worker: {type(exc).__name__}: {exc}".split()))
+            results[i] = res
+            if on_result is not None:
+                on_result(res)
+        return results  # type: ignore[return-value]
+    finally:
+        for r in reaches:
+            for _, probe in r.probes:
+                _unlink(probe)
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _unlink(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def write_report(path: str, results: list[Result]) -> None:
+    """``report.json``: per job its status, seconds, frames written and error."""
+    from .io.svgout import atomic_write
+
+    rows = [{"job": r.job, "status": r.status, "seconds": round(r.seconds, 3), "frames": r.frames,
+             "error": r.error} for r in results]
+    counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped", "failed")}
+    try:
+        atomic_write(path, json.dumps({"jobs": rows, **counts}, indent=1) + "\n")
+    except OSError as exc:
+        raise SvgRetargetError(f"--report {path}: cannot write: {exc.strerror}") from None
