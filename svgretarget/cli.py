@@ -100,10 +100,15 @@ def _report(job, quiet: bool, summary: str | None = None) -> None:
         typer.echo(text, err=True)
     skipped = f" ({len(job.skipped)} skipped)" if job.skipped else ""
     if summary is None:
-        frames = sum(1 for p in job.written if os.path.basename(p).startswith("frame-"))
-        extra = [p for p in job.written if not os.path.basename(p).startswith("frame-")]
+        def is_frame(p, ext=".svg"):
+            return os.path.basename(p).startswith("frame-") and p.endswith(ext)
+
+        frames = sum(1 for p in job.written if is_frame(p))
+        pngs = sum(1 for p in job.written if is_frame(p, ".png"))
+        extra = [p for p in job.written if not (is_frame(p) or is_frame(p, ".png"))]
         where = f" to {job.spec.output.frames}" if frames else ""
-        summary = f"wrote {frames} frames{where}" + "".join(f", {p}" for p in extra)
+        summary = f"wrote {frames} frames{where}" + (f", {pngs} PNG frames to {job.spec.output.png}" if pngs else "") \
+            + "".join(f", {p}" for p in extra)
     typer.echo(summary + skipped)
 
 
@@ -267,6 +272,36 @@ def batch(
         counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped", "failed")}
         typer.echo(f"{len(results)} jobs: " + ", ".join(f"{n} {s}" for s, n in counts.items() if n))
     raise typer.Exit(1 if failed else 0)
+
+
+@app.command()
+def keys(
+    frames: str = typer.Argument(..., metavar="FRAMES", help="Source frames: layered SVG, folder or glob."),
+    k: int = typer.Option(..., "-k", "--keys", min=1, help="How many key poses to choose."),
+    out: str = typer.Option(..., "--out", "-o", help="The Inkscape file to write (key_poses.svg)."),
+    method: str = typer.Option("greedy", "--method", help="greedy (forward selection and exchanges on the fit "
+                               "error; measured better) or kmedoids."),
+    samples: int = typer.Option(64, "--samples", min=16, help="Points per outline in the search."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+    force: bool = FORCE,
+    skip_bad_frames: bool = SKIP,
+):
+    """Suggest K key poses of a clip; write a layer per pose to draw the target over."""
+    from . import keys as kp
+
+    if method not in ("greedy", "kmedoids"):
+        raise typer.BadParameter("--method: greedy or kmedoids")
+    try:
+        suggestion, source, page, skipped = kp.suggest(frames, k, method, samples, skip_bad=skip_bad_frames)
+        kp.write_key_poses(out, suggestion, source, page, force)
+    except SvgRetargetError as exc:
+        _fail(exc)
+    for label, reason in skipped:
+        typer.echo(f"warning: skipped frame {label!r}: {reason}", err=True)
+    if not quiet:
+        for line in kp.table_lines(suggestion):
+            typer.echo(line)
+        typer.echo(f"wrote {out}: {k} key poses (frames {', '.join(map(str, suggestion.frames))})")
 
 
 @app.command()

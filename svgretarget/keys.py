@@ -1,0 +1,163 @@
+"""``svgretarget keys``: suggest the key poses of a clip, and write the file the artist draws them in.
+
+The frames are read through the frame reader the ``load`` stage uses (layered file, folder or
+glob), resampled like the ``sample`` stage does, and the keys are chosen by
+:mod:`svgretarget.core.keyposes`. The file has one Inkscape layer per chosen pose; each holds the
+source pose as a locked, faded guide sublayer, and an empty sublayer to draw the target in.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from .core import keyposes
+from .core.contour import resample
+from .core.fourier import descriptors
+from .errors import InputError
+from .io import manifest
+from .io.svgout import atomic_write, path_data
+
+#: Opacity of the guide (the source pose) in the key-pose file.
+GUIDE_OPACITY = 0.35
+
+
+def read_frames(spec: str, search_samples: int = 64, report_samples: int = 128, include_hidden: bool = True,
+                skip_bad: bool = False):
+    """The frames' descriptors at two sample counts and their labels, the frames read one at a
+    time (``(search (F, P, n1), report (F, P, n2), labels, frame numbers, page, skipped)``)."""
+    from .io.svgread import FrameSource
+    from .stages.sample import _match, _outlines
+    from .core.contour import signed_area
+
+    frames = FrameSource(spec, include_hidden, tolerant=skip_bad)
+    search, report, labels, numbers, skipped = [], [], [], [], []
+    ref = ref_drawing = None
+    for i, d in enumerate(frames):
+        try:
+            if d.error:
+                raise InputError(d.error)
+            if ref is None:
+                ref = _outlines(d, None)
+                main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
+                ref = [ref[main]] + ref[:main] + ref[main + 1:]
+                ref_drawing = d
+            outlines = _match(ref, _outlines(d, None), d, ref_drawing)
+        except InputError as exc:
+            if not skip_bad:
+                raise
+            skipped.append((d.label, str(exc)))
+            continue
+        search.append([resample(z, search_samples) for z in outlines])
+        report.append([resample(z, report_samples) for z in outlines])
+        labels.append(d.label)
+        numbers.append(i + 1)
+    if not search:
+        raise InputError(f"{spec}: no usable frames")
+    return (descriptors(np.array(search)), descriptors(np.array(report)), labels, numbers, frames.page,
+            tuple(skipped), frames)
+
+
+@dataclass(frozen=True)
+class KeySuggestion:
+    """The keys chosen for ``k`` keys, and the error table for ``k - 2 .. k + 2``."""
+
+    k: int
+    method: str
+    frames: tuple  # chosen frame numbers (1-based, in the sequence)
+    labels: tuple
+    table: tuple  # ErrorRow per key count, frames as frame numbers
+
+
+def suggest(spec: str, k: int, method: str = "greedy", samples: int = 64, candidates: int | None = 48,
+            skip_bad: bool = False):
+    """Choose ``k`` key frames of the frames ``spec``; also the error with ``k - 2 .. k + 2`` keys.
+
+    Returns ``(KeySuggestion, frame source, page, skipped)``.
+    """
+    if k < 1:
+        raise InputError(f"-k: expected at least 1 key, got {k}")
+    search, report, labels, numbers, page, skipped, source = read_frames(spec, samples, max(2 * samples, 128),
+                                                                         skip_bad=skip_bad)
+    f = search.shape[0]
+    if k > f:
+        raise InputError(f"{spec}: {f} usable frames, cannot choose {k} keys")
+    counts = [c for c in range(k - 2, k + 3) if 1 <= c <= f]
+    sel = keyposes.select(search, k, method, upto=max(counts), candidates=candidates, counts=counts)
+    table = []
+    for c in counts:
+        row = keyposes.error_row(report, sel.keys(c))
+        table.append(keyposes.ErrorRow(c, tuple(numbers[i] for i in row.frames), row.mean, row.p90, row.max))
+    chosen = sel.keys(k)
+    return (KeySuggestion(k, method, tuple(numbers[i] for i in chosen), tuple(labels[i] for i in chosen),
+                          tuple(table)), source, page, skipped)
+
+
+def table_lines(s: KeySuggestion) -> list[str]:
+    """The error table as text lines, the chosen count marked."""
+    out = [f"expected fit error (RMS of the outline's size, %) with {s.method} keys:",
+           "  keys   mean    p90    max  frames"]
+    for r in s.table:
+        mark = ">" if r.count == s.k else " "
+        out.append(f"{mark} {r.count:4d} {r.mean:6.3f} {r.p90:6.3f} {r.max:6.3f}  {', '.join(map(str, r.frames))}")
+    return out
+
+
+def _esc(text: str) -> str:
+    return quoteattr(str(text))
+
+
+def key_poses_svg(page, poses: list, suggestion: KeySuggestion, precision: int = 3) -> str:
+    """The Inkscape file: a layer per chosen pose (the first shown, the others hidden), each with a
+    locked, faded ``guide`` sublayer holding the source pose and an empty ``draw`` sublayer.
+
+    ``poses``: the chosen frames' :class:`~svgretarget.io.drawing.Drawing` objects, in order.
+    """
+    w, h, vb = page.width, page.height, page.viewbox
+    attrs = "".join(f" {n}={_esc(v)}" for n, v in (("width", w), ("height", h), ("viewBox", vb)) if v)
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             '<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
+             f'xmlns:sodipodi="http://sodipodi.sourceforge.net/DTD/sodipodi-0.dtd"{attrs}>',
+             f"  <!-- svgretarget keys: {suggestion.k} key poses chosen by {suggestion.method}; draw the target in "
+             "each layer's 'draw' sublayer, over the locked guide -->"]
+    for i, (num, label, d) in enumerate(zip(suggestion.frames, suggestion.labels, poses)):
+        name = f"key {i + 1}: frame {num}" + (f" ({label})" if label and label != f"frame {num}" else "")
+        hidden = ' style="display:none"' if i else ""
+        lines.append(f'  <g inkscape:groupmode="layer" id="key-{i + 1}" inkscape:label={_esc(name)}{hidden}>')
+        lines.append(f'    <g inkscape:groupmode="layer" id="key-{i + 1}-guide" '
+                     f'inkscape:label={_esc(f"guide: source frame {num}")} sodipodi:insensitive="true" '
+                     f'style="opacity:{GUIDE_OPACITY}">')
+        for j, part in enumerate(d.parts):
+            style = ";".join(f"{k}:{v}" for k, v in part.style) or "fill:#888888"
+            dd = path_data(part.contours, precision, part.closed)
+            lines.append(f'      <path id="key-{i + 1}-guide-{j + 1}" inkscape:label={_esc(part.label)} '
+                         f'style={_esc(style)} d="{dd}"/>')
+        lines.append("    </g>")
+        lines.append(f'    <g inkscape:groupmode="layer" id="key-{i + 1}-draw" '
+                     f'inkscape:label={_esc(f"draw: target key {i + 1}")}/>')
+        lines.append("  </g>")
+    lines.append("</svg>")
+    return "\n".join(lines) + "\n"
+
+
+def write_key_poses(out: str, suggestion: KeySuggestion, source, page, force: bool = False) -> str:
+    """Write the key-pose file (manifest and overwrite rules as for every output); the chosen
+    frames are read again, one at a time."""
+    path = os.path.abspath(out)
+    if os.path.isdir(path):
+        raise InputError(f"-o: {out} is a folder, expected a file name")
+    manifest.check([path], force)
+    wanted = {n: i for i, n in enumerate(suggestion.frames)}
+    poses: list = [None] * len(wanted)
+    for i, d in enumerate(source):
+        if i + 1 in wanted:
+            poses[wanted[i + 1]] = d
+    from .io.drawing import Page
+
+    text = key_poses_svg(page or Page(), poses, suggestion)
+    sha = atomic_write(path, text)
+    manifest.record(os.path.dirname(path), {os.path.basename(path): sha})
+    return path
