@@ -1,5 +1,5 @@
-"""``write``: writes the frames, the animations (SMIL and Lottie), the layered file and the motion a
-job asks for."""
+"""``write``: writes the frames, the animations (SMIL and Lottie), the layered file, the motion and
+the review renders (PNG frames, a video) a job asks for."""
 
 from __future__ import annotations
 
@@ -81,10 +81,15 @@ class Write:
         out = job.spec.output
         if out.frames and os.path.exists(out.frames) and not os.path.isdir(out.frames):
             raise InputError(f"output.frames: {out.frames} exists and is not a folder")
-        for key in ("animation", "layered", "lottie", "motion"):
+        for key in ("animation", "layered", "lottie", "motion", "video"):
             path = getattr(out, key)
             if path and os.path.isdir(path):
                 raise InputError(f"output.{key}: {path} is a folder, expected a file name")
+        if out.png and os.path.exists(out.png) and not os.path.isdir(out.png):
+            raise InputError(f"output.png: {out.png} exists and is not a folder")
+        if (out.video or out.png) and out.side_by_side and job.spec.source is None:
+            raise InputError("output.side_by_side: needs the source frames, which a saved motion does not hold; "
+                             "run the whole job (svgretarget run) for side-by-side renders")
         return _Pending(tempfile.TemporaryFile(prefix="svgretarget-"))
 
     def add(self, state: _Pending, job: Job) -> None:
@@ -109,7 +114,9 @@ class Write:
         count = state.rows
         numbers, labels = frame_ids(job)
         planned = [os.path.join(out.frames, f"frame-{num:04d}.svg") for num in numbers] if out.frames else []
-        planned += [getattr(out, k) for k in ("animation", "layered", "lottie", "motion") if getattr(out, k)]
+        planned += [getattr(out, k) for k in ("animation", "layered", "lottie", "motion", "video") if getattr(out, k)]
+        pngs = [os.path.join(out.png, f"frame-{num:04d}.png") for num in numbers] if out.png else []
+        planned += pngs
         # refuse before writing anything, so a refused run changes nothing
         manifest.check(planned, job.spec.force)
         digest = self.digest(job)
@@ -118,7 +125,11 @@ class Write:
         complete = False
         try:
             with tempfile.TemporaryDirectory(prefix="svgretarget-") as tmp, contextlib.ExitStack() as files:
-                first, values, layers, keys = self._frames(state, job, planned, meta, tmp, files, done)
+                renders = _Renders(job, pngs, tmp) if (out.video or out.png) else None
+                first, values, layers, keys = self._frames(state, job, planned, meta, tmp, files, done, renders)
+                if renders and out.video:
+                    renders.video.close()
+                    done.add(out.video, atomic_write(out.video, renders.video.chunks()))
                 if out.animation:
                     pieces = animation_pieces(job.page, first, count, out.fps, prec, self.config.interpolate, meta)
                     closing = [p.d for p in first] if self.config.interpolate else None
@@ -137,12 +148,12 @@ class Write:
         finally:
             # what reached the disk is ours, even if the run stopped half way; our frames of an
             # earlier, longer run go only once this run's frames are all written
-            frames_dir = os.path.abspath(out.frames) if out.frames else None
+            frames_dirs = {os.path.abspath(d) for d in (out.frames, out.png) if d}
             for folder, names in done.by_folder.items():
-                manifest.record(folder, names, "frame-" if complete and folder == frames_dir else None)
+                manifest.record(folder, names, "frame-" if complete and folder in frames_dirs else None)
         return dataclasses.replace(job, written=tuple(done.paths))
 
-    def _frames(self, state, job, planned, meta, tmp, files, done):
+    def _frames(self, state, job, planned, meta, tmp, files, done, renders=None):
         """Write the frame files, batch by batch; the animation's values, the layered file's
         layers and the Lottie keyframes go to temporary files. Returns the first frame's parts
         and those files.
@@ -177,8 +188,11 @@ class Write:
                             values = [files.enter_context(open(os.path.join(tmp, f"values-{j}"), "w+",
                                                                encoding="utf-8"))
                                       for j in range(len(parts))] if out.animation else []
+                        text = template.fill([p.d for p in parts]) if (out.frames or renders) else None
+                        if renders:
+                            for path, data in renders.frame(i, text):
+                                pending.append((path, pool.submit(atomic_write, path, data)))
                         if out.frames:
-                            text = template.fill([p.d for p in parts])
                             pending.append((planned[i], pool.submit(atomic_write, planned[i], text)))
                             # take in what is written (a failure stops the run here), and keep
                             # the queue short
@@ -206,6 +220,43 @@ class Write:
         """The job digest written into every output's metadata (see
         :func:`svgretarget.outputs.output_digest_of`)."""
         return output_digest_of(job, registry)
+
+
+class _Renders:
+    """The review renders of a run: each output frame drawn (source | result when
+    ``output.side_by_side``), to PNG files and to the video. The source frames are read again,
+    one at a time, in step with the output frames."""
+
+    def __init__(self, job: Job, pngs: list, tmp: str):
+        from svgretarget.io import render
+
+        self.render = render
+        out = job.spec.output
+        self.pngs = pngs
+        self.video = render.VideoWriter(out.video, out.fps, tmp) if out.video else None
+        self.page = job.page
+        self.sources = self._sources(job) if out.side_by_side else None
+
+    @staticmethod
+    def _sources(job: Job):
+        from svgretarget.io.svgout import OutPart, frame_svg
+
+        numbers, _ = frame_ids(job)
+        wanted = set(numbers)
+        for i, d in enumerate(job.frames):
+            if job.frame_offset + i + 1 in wanted:
+                parts = [OutPart(p.label, tuple(np.asarray(z) for z in p.contours), p.style, p.closed)
+                         for p in d.parts]
+                yield frame_svg(job.page, parts)
+
+    def frame(self, i: int, text: str):
+        """``(path, PNG bytes)`` to write for output frame ``i`` (whose SVG is ``text``)."""
+        img = self.render.rasterise(text)
+        if self.sources is not None:
+            img = self.render.side_by_side(self.render.rasterise(next(self.sources)), img)
+        if self.video:
+            self.video.add(img)
+        return [(self.pngs[i], self.render.png_bytes(img))] if self.pngs else []
 
 
 @dataclass

@@ -113,7 +113,8 @@ def apply_job(motion_file: str, target_keys: str, output: OutputSpec, write_opti
 
     mo = motion.load(motion_file)
     data = {"source": {"keys": "-", "frames": "-"}, "target": {"keys": target_keys},
-            "output": {k: getattr(output, k) for k in ("frames", "animation", "layered", "lottie", "fps")},
+            "output": {k: getattr(output, k) for k in ("frames", "animation", "layered", "lottie", "fps", "video",
+                                                           "png", "side_by_side")},
             "pipeline": ["load", {"use": "sample", "with": {"samples": mo.samples}}, "register", "retarget",
                          {"use": "write", "with": dict(write_options or {})}]}
     spec = parse_job(data, os.path.abspath(base_dir), "command line", check=False)

@@ -184,6 +184,11 @@ class OutputSpec:
     motion: str | None = option(None, "file for the captured motion (JSON), to apply to other targets")
     fps: float = option(12.0, "frames per second of the animations (SMIL and Lottie)", min=0.001)
     lottie: str | None = option(None, "file for one Lottie animation (JSON), a shape layer per part")
+    video: str | None = option(None, "file for a review video of the retargeted frames (.mp4, .webm or "
+                                     ".gif), drawn by resvg; needs the render extra")
+    png: str | None = option(None, "folder for frame-0001.png, ...: the retargeted frames drawn by resvg; "
+                                   "needs the render extra")
+    side_by_side: bool = option(False, "the video and PNG frames show source | result in one picture")
 
 
 @dataclass(frozen=True)
@@ -253,8 +258,14 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
     if "target" not in top:
         errors.append("target: required key is missing")
     out = build(OutputSpec, top.get("output") or {}, "output", errors)
-    if out is not None and not (out.frames or out.animation or out.layered or out.motion or out.lottie):
-        errors.append("output: nothing to write: give output.frames, animation, layered, lottie or motion")
+    if out is not None and not (out.frames or out.animation or out.layered or out.motion or out.lottie
+                                or out.video or out.png):
+        errors.append("output: nothing to write: give output.frames, animation, layered, lottie, motion, "
+                      "video or png")
+    if out is not None:
+        from .io.render import problems
+
+        errors.extend(problems(out.video, out.png))
     steps = []
     items = DEFAULT_PIPELINE if raw_pipeline is None else raw_pipeline
     if not isinstance(items, (list, tuple)) or not items:
@@ -284,7 +295,8 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
     tgt = dataclasses.replace(tgt, keys=_abs(base, tgt.keys))
     out = dataclasses.replace(out, frames=_abs(base, out.frames), animation=_abs(base, out.animation),
                               layered=_abs(base, out.layered), motion=_abs(base, out.motion),
-                              lottie=_abs(base, out.lottie))
+                              lottie=_abs(base, out.lottie), video=_abs(base, out.video),
+                              png=_abs(base, out.png))
     job = JobSpec(src, tgt, out, tuple(steps), base)
     if check:
         from .pipeline import check_order

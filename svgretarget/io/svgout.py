@@ -72,7 +72,7 @@ def _pairs(z: np.ndarray, precision: int) -> list[str]:
 
 
 def atomic_write(path: str, text) -> str:
-    """Write ``text`` (a string, or an iterable of strings written in turn) to ``path`` through a
+    """Write ``text`` (a string or bytes, or an iterable of them written in turn) to ``path`` through a
     temporary file and a rename, so that no reader sees half a file.
 
     Returns
@@ -96,8 +96,8 @@ def atomic_write(path: str, text) -> str:
     sha = hashlib.sha256()
     try:
         with os.fdopen(fd, "wb") as fh:
-            for piece in ((text,) if isinstance(text, str) else text):
-                data = piece.encode("utf-8")
+            for piece in ((text,) if isinstance(text, (str, bytes)) else text):
+                data = piece.encode("utf-8") if isinstance(piece, str) else bytes(piece)
                 sha.update(data)
                 fh.write(data)
         os.replace(tmp, path)
