@@ -375,6 +375,63 @@ def stages(markdown: bool = typer.Option(False, "--markdown", help="Print the jo
             typer.echo(f"    {opt}: {tp} = {default!r}  {help_}")
 
 
+inkscape_app = typer.Typer(no_args_is_help=True, help="The Inkscape effect: Extensions > Animation > Retarget.")
+app.add_typer(inkscape_app, name="inkscape")
+
+
+@inkscape_app.command("install")
+def inkscape_install(
+    dir: Optional[str] = typer.Option(None, "--dir", help="The extensions folder (default: "
+                                      "$INKSCAPE_PROFILE_DIR/extensions, else `inkscape --user-data-directory`/extensions)."),
+):
+    """Install the effect into Inkscape's user extensions folder; it will run this svgretarget."""
+    from . import inkscape
+
+    try:
+        written = inkscape.install(dir)
+    except SvgRetargetError as exc:
+        _fail(exc)
+    for path in written:
+        typer.echo(f"wrote {path}")
+    typer.echo(f"restart Inkscape, then: Extensions > Animation > Retarget (runs {sys.executable})")
+
+
+@inkscape_app.command("document")
+def inkscape_document(
+    source_keys: str = typer.Argument(..., help="SVG with the source key poses as layers."),
+    frames: str = typer.Argument(..., help="SVG with the source frames as layers."),
+    target_keys: str = typer.Argument(..., help="SVG with the target in the same poses."),
+    out: str = typer.Option(..., "--out", "-o", help="The document to write."),
+):
+    """Put three keyframe files into one document for the effect: a top-level layer each."""
+    from . import inkscape
+
+    try:
+        inkscape.combine_files(source_keys, frames, target_keys, out)
+    except SvgRetargetError as exc:
+        _fail(exc)
+    typer.echo(f"wrote {out}")
+
+
+@inkscape_app.command("effect")
+def inkscape_effect(
+    document: str = typer.Argument(..., metavar="DOCUMENT.svg", help="A document with the layers 'source keys', "
+                                   "'source frames' and 'target keys', a sublayer per pose or frame."),
+    out: str = typer.Option(..., "--out", "-o", help="The layered file to write: a layer per frame."),
+    method: str = typer.Option("multiscale", "--method", help="multiscale, single or nearest."),
+    J: int = typer.Option(0, "--J", min=0, help="At most J non-zero weights per band; 0: all keys."),
+    samples: int = typer.Option(256, "--samples", min=8, help="Points per outline."),
+    fps: float = typer.Option(12.0, "--fps", help="Frames per second."),
+):
+    """What the effect runs on the open document (also usable on a saved one)."""
+    from . import inkscape
+
+    try:
+        inkscape.run_effect(document, out, method, J or None, samples, fps)
+    except SvgRetargetError as exc:
+        _fail(exc)
+
+
 def entry() -> None:
     """Console entry point: usage errors exit 2, job and input errors 1."""
     app()
