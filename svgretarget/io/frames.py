@@ -36,6 +36,9 @@ class FrameSource(Sequence):
         self.tolerant = tolerant
         self.files = frame_files(spec)
         self._left: dict = {}
+        if self.files is None and spec.lower().endswith(".json"):
+            self._drawn = lottie_frames(spec)  # kept: the files live as long as this source
+            self.files = self._drawn.files
         if self.files is None:
             root_attrs, self._count, self._layers_mode, self._styles = _scan(spec)
             self.page = Page(root_attrs.get("width"), root_attrs.get("height"), root_attrs.get("viewBox"))
@@ -188,3 +191,50 @@ def frame_files(spec: str) -> list[str] | None:
             raise InputError(f"{spec}: no files match this pattern")
         return files
     return None
+
+
+#: How late (in frames) a Lottie frame is drawn: just past its own time, so that hold keyframes
+#: are drawn as players draw them (and an eased key moves by a thousandth of a frame).
+NUDGE = 1e-3
+
+
+class LottieFrames:
+    """A Lottie animation (JSON) drawn at each of its frames into SVG files of a temporary
+    folder, removed with this object: frame k (from 0) is the animation at time ``ip + k``,
+    drawn by the ``lottie`` package's SVG exporter. ``files`` in order.
+
+    Each frame is drawn a thousandth of a frame late (:data:`NUDGE`): exactly at a hold
+    keyframe the package still draws the keyframe before (lottie-web, the reference player,
+    draws the new one)."""
+
+    def __init__(self, path: str):
+        import tempfile
+
+        try:
+            from lottie.exporters.svg import export_svg
+            from lottie.importers.core import import_lottie
+        except ImportError:
+            raise InputError(f"{path}: reading Lottie frames needs the lottie package (pip install 'lottie>=0.7,<0.8')") from None
+        try:
+            anim = import_lottie(path)
+        except OSError as exc:
+            raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+        except Exception as exc:  # the importer's own errors: not JSON, not Lottie
+            raise InputError(f"{path}: not a Lottie animation ({type(exc).__name__}: {exc})") from None
+        count = int(round((anim.out_point or 0) - (anim.in_point or 0)))
+        if count < 1:
+            raise InputError(f"{path}: the Lottie animation has no frames (ip {anim.in_point}, op {anim.out_point})")
+        self._dir = tempfile.TemporaryDirectory(prefix="svgretarget-lottie-")
+        self.files = []
+        for k in range(count):
+            file = os.path.join(self._dir.name, f"frame-{k + 1:04d}.svg")
+            with open(file, "w", encoding="utf-8") as fh:
+                export_svg(anim, fh, frame=anim.in_point + k + NUDGE)
+            self.files.append(file)
+
+
+def lottie_frames(path: str) -> LottieFrames:
+    """The frames of a Lottie animation as SVG files (see :class:`LottieFrames`)."""
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: no such file")
+    return LottieFrames(path)
