@@ -176,11 +176,17 @@ FRAME_SUFFIXES = (".svg", ".svgz")
 
 
 def frame_files(spec: str) -> list[str] | None:
-    """The frame files of a folder or glob, in name order; ``None`` for a single SVG file."""
+    """The frame files of a folder or glob, in name order; ``None`` for a single file.
+
+    A folder's SVG files, or when it has none its images (raster frames, see :mod:`.raster`)."""
+    from .raster import IMAGE_SUFFIXES
+
     if os.path.isdir(spec):
-        files = sorted(os.path.join(spec, f) for f in os.listdir(spec) if f.lower().endswith(FRAME_SUFFIXES))
+        names = sorted(os.listdir(spec))
+        files = [os.path.join(spec, f) for f in names if f.lower().endswith(FRAME_SUFFIXES)] or \
+            [os.path.join(spec, f) for f in names if f.lower().endswith(IMAGE_SUFFIXES)]
         if not files:
-            raise InputError(f"{spec}: folder has no .svg or .svgz files")
+            raise InputError(f"{spec}: folder has no .svg, .svgz or image (.png, .jpg, ...) files")
         return files
     if any(ch in spec for ch in "*?["):
         files = sorted(f for f in globmod.glob(spec) if os.path.isfile(f))
@@ -188,3 +194,13 @@ def frame_files(spec: str) -> list[str] | None:
             raise InputError(f"{spec}: no files match this pattern")
         return files
     return None
+
+
+def open_frames(spec: str, include_hidden_layers: bool = True, tolerant: bool = False):
+    """The frames of any frames input: a :class:`FrameSource` of SVG, or a
+    :class:`~svgretarget.io.raster.RasterSource` of images or video (frames to be traced)."""
+    from .raster import RasterSource, is_raster
+
+    if is_raster(spec):
+        return RasterSource(spec, tolerant)
+    return FrameSource(spec, include_hidden_layers, tolerant)
