@@ -25,6 +25,8 @@ def _where(d) -> str:
 
 def _outlines(drawing, names) -> list[tuple[tuple[str, int], np.ndarray]]:
     """The closed outlines that drive the capture, ``((part label, index in part), points)``."""
+    if getattr(drawing, "pixels", None) is not None:
+        raise InputError(f"{drawing.where}: a raster frame, not traced: put the trace stage after load")
     parts = drawing.parts
     if names:
         missing = [n for n in names if n not in {p.label for p in parts}]

@@ -1,0 +1,112 @@
+"""``trace``: raster frames and keys (images, GIF, video) into outlines, one frame at a time.
+
+It comes after ``load`` (the default pipeline puts it there by itself when the source is raster)
+and gives the frames and keys back as drawings of traced parts, so that ``sample`` and the rest
+run as on SVG. Vector frames and keys go through unchanged. The frames are traced lazily, as
+``sample`` reads them (a batch at a time), so a long clip is never held decoded; the runner's
+log counts that time under ``load``. See docs/raster.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from svgretarget.config import option
+from svgretarget.errors import InputError
+from svgretarget.io.drawing import Drawing
+from svgretarget.io.raster import RasterSource
+from svgretarget.io.tracing import TraceSettings, trace_frame
+from svgretarget.pipeline import Job
+
+
+@dataclass(frozen=True)
+class TraceConfig:
+    figure: Literal["auto", "background", "alpha", "colour"] = option(
+        "auto", "how the figure is told from the rest: by its distance to the background colour, by "
+                "alpha, or by its own colour (colour or parts); auto: alpha when the border is "
+                "transparent, else background")
+    background: str | None = option(None, "background colour (#rrggbb); default: the median of the "
+                                           "image's border")
+    colour: str | None = option(None, "the figure's colour (#rrggbb), with figure: colour")
+    tolerance: float = option(0.1, "colour distance (0 to 1, black to white is 1) still counted as the "
+                                   "same colour", min=0.0, max=1.0)
+    parts: tuple[str, ...] | None = option(None, "several parts by colour, each 'label=#rrggbb' (or "
+                                                 "'#rrggbb'): one part per colour")
+    keep: Literal["largest", "all"] = option("largest", "which regions of a colour are kept: the "
+                                                        "largest, or every one of at least min_area")
+    holes: bool = option(True, "trace holes (as inner outlines); false fills them in")
+    min_area: float = option(16.0, "pixels: smaller regions and holes are left out", min=0.0)
+    smooth: bool = option(True, "a [1, 2, 1] filter on the soft mask before the 0.5 contour: edges closer "
+                                "(0.05 to 0.035 px mean on a clean 512 px render), corners rounded by about a pixel")
+
+    def settings(self) -> TraceSettings:
+        return TraceSettings(self.figure, self.background, self.colour, self.tolerance,
+                             tuple(self.parts or ()), self.keep, self.holes, self.min_area, self.smooth)
+
+
+class TracedFrames(Sequence):
+    """``frames`` traced one at a time as they are read (vector frames go through as they are).
+
+    ``tolerant``: a frame with no figure comes back as a drawing with ``error`` set (the sample
+    stage skips it and says why) instead of raising."""
+
+    def __init__(self, frames, settings: TraceSettings, tolerant: bool = False):
+        self.frames = frames
+        self.settings = settings
+        self.tolerant = tolerant
+        self.spec = getattr(frames, "spec", "")
+        self.page = getattr(frames, "page", None)
+
+    @property
+    def left_out(self) -> tuple:
+        return getattr(self.frames, "left_out", ())
+
+    def _one(self, frame) -> Drawing:
+        try:
+            return trace_frame(frame, self.settings)
+        except InputError as exc:
+            if not self.tolerant:
+                raise
+            return Drawing(frame.label, (), frame.source, str(exc))
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self._one(f) for f in self.frames[i]]
+        return self._one(self.frames[i])
+
+    def __iter__(self):
+        for f in self.frames:
+            yield self._one(f)
+
+
+def _raster(items) -> bool:
+    return any(hasattr(d, "pixels") for d in items)
+
+
+class Trace:
+    """Trace raster frames and keys into outlines (sub-pixel contours of a soft mask)."""
+
+    name = "trace"
+    Config = TraceConfig
+    requires = ("frames", "source_keys")
+    provides = ("frames", "source_keys")
+
+    def __init__(self, config: TraceConfig):
+        self.config = config
+
+    def __call__(self, job: Job) -> Job:
+        s = self.config.settings()
+        changes = {}
+        frames = job.frames
+        if isinstance(frames, RasterSource) or (isinstance(frames, (list, tuple)) and _raster(frames)):
+            changes["frames"] = TracedFrames(frames, s, tolerant=job.spec.skip_bad_frames)
+        keys = job.source_keys
+        if keys is not None and _raster(keys.layers):
+            changes["source_keys"] = dataclasses.replace(keys, layers=tuple(trace_frame(d, s) for d in keys.layers))
+        return dataclasses.replace(job, **changes) if changes else job
