@@ -212,9 +212,9 @@ def planned_outputs(pjob) -> list[str]:
     if out.frames:
         numbers = pjob.frame_numbers
         if not numbers:
-            from .io.frames import FrameSource
+            from .io.frames import open_frames
 
-            numbers = range(1, len(FrameSource(spec.source.frames)) + 1)
+            numbers = range(1, len(open_frames(spec.source.frames)) + 1)
         paths += [os.path.join(out.frames, f"frame-{n:04d}.svg") for n in numbers]
     return paths + [getattr(out, k) for k in ("animation", "layered", "motion") if getattr(out, k)]
 
@@ -257,7 +257,8 @@ def _inputs(pjob) -> list[str]:
     spec = pjob.spec
     paths = [spec.target.keys] + ([pjob.motion_file] if pjob.motion_file else [])
     if spec.source is not None:
-        paths += [spec.source.keys] + ([] if _is_glob(spec.source.frames) else [spec.source.frames])
+        keys = [spec.source.keys] if isinstance(spec.source.keys, str) else []  # not {frames: [...]}
+        paths += keys + ([] if _is_glob(spec.source.frames) else [spec.source.frames])
     return [os.path.abspath(p) for p in paths]
 
 

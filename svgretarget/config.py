@@ -43,6 +43,8 @@ def _type_name(tp) -> str:
     if origin in (typing.Union, types.UnionType):
         names = [_type_name(a) for a in args if a is not type(None)]
         return " or ".join(names) + (" or null" if type(None) in args else "")
+    if dataclasses.is_dataclass(tp):
+        return "a mapping with " + ", ".join(f.name for f in dataclasses.fields(tp))
     if origin is tuple:
         plural = {int: "integers", float: "numbers", str: "strings", bool: "booleans"}
         return f"a list of {plural.get(args[0], 'values')}"
@@ -83,6 +85,10 @@ def _coerce(value, tp, meta, path: str, errors: list[str]):
         return fail()
     if origin is Literal:
         return value if value in args else fail()
+    if dataclasses.is_dataclass(tp):  # a mapping of options, as a member of a union
+        if not isinstance(value, dict):
+            return fail()
+        return build(tp, value, path, errors)
     if origin is tuple:
         if not isinstance(value, (list, tuple)):
             return fail()
@@ -164,9 +170,20 @@ def describe(cls) -> list[tuple[str, str, Any, str]]:
 
 
 @dataclass(frozen=True)
+class KeyFrames:
+    """Source keys taken from the frames themselves: ``source.keys: {frames: [1, 12, 30]}``."""
+
+    frames: tuple[int, ...] = required("1-based numbers of the frames that are the key poses")
+
+
+@dataclass(frozen=True)
 class SourceSpec:
-    keys: str = required("SVG whose layers (or top-level groups) are the source key poses")
-    frames: str = required("SVG with one layer per frame, a folder of SVG files, or a glob")
+    keys: str | KeyFrames = required("SVG whose layers (or top-level groups) are the source key poses; "
+                                     "images (folder, glob, GIF); or {frames: [1, 12, 30]}, frames of "
+                                     "source.frames")
+    frames: str = required("SVG with one layer per frame, a folder of SVG files, or a glob; or raster: "
+                           "a folder or glob of images, an animated GIF, a video (MP4, WebM, MOV); "
+                           "raster frames are traced (docs/raster.md)")
     parts: tuple[str, ...] | None = option(None, "labels or ids of the source parts that drive the "
                                                  "capture (default: every closed outline)")
 
@@ -212,6 +229,8 @@ class JobSpec:
 
 
 DEFAULT_PIPELINE = ("load", "sample", "register", "fourier", "multiscale", "retarget", "write")
+#: The stage put after ``load`` in the default pipeline when the source is raster (docs/raster.md).
+RASTER_STAGE = "trace"
 
 
 def _abs(base: str, p: str | None) -> str | None:
@@ -256,7 +275,10 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
     if out is not None and not (out.frames or out.animation or out.layered or out.motion or out.lottie):
         errors.append("output: nothing to write: give output.frames, animation, layered, lottie or motion")
     steps = []
+    raster = src is not None and _is_raster_source(src, os.path.abspath(base_dir))
     items = DEFAULT_PIPELINE if raw_pipeline is None else raw_pipeline
+    if raster and raw_pipeline is None:  # raster frames or keys: traced after they are read
+        items = items[:1] + (RASTER_STAGE,) + items[1:]
     if not isinstance(items, (list, tuple)) or not items:
         errors.append(f"pipeline: expected a non-empty list of stages, got {raw_pipeline!r}")
         items = ()
@@ -277,10 +299,14 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
             continue
         cfg = build(stage_cls.Config, item.get("with") or {}, f"{path}.with", errors)
         steps.append(StageSpec(str(item["use"]), cfg, stage_cls))
+    if raster and steps and not any("frames" in (s.stage.provides if s.stage else ()) for s in steps[1:]):
+        errors.append(f"pipeline: the source is raster, so it needs a tracing stage after {steps[0].use!r} "
+                      f"(add {RASTER_STAGE!r}, or leave pipeline out)")
     if errors:
         raise ConfigError(errors, source)
     base = os.path.abspath(base_dir)
-    src = dataclasses.replace(src, keys=_abs(base, src.keys), frames=_abs(base, src.frames))
+    src = dataclasses.replace(src, keys=src.keys if isinstance(src.keys, KeyFrames) else _abs(base, src.keys),
+                              frames=_abs(base, src.frames))
     tgt = dataclasses.replace(tgt, keys=_abs(base, tgt.keys))
     out = dataclasses.replace(out, frames=_abs(base, out.frames), animation=_abs(base, out.animation),
                               layered=_abs(base, out.layered), motion=_abs(base, out.motion),
@@ -291,6 +317,14 @@ def parse_job(data, base_dir: str = ".", source: str | None = None, registry=Non
 
         check_order(job, registry, source)
     return job
+
+
+def _is_raster_source(src: SourceSpec, base: str) -> bool:
+    """Whether the source frames or keys are images or video (resolved against ``base``)."""
+    from .io.raster import is_raster
+
+    paths = [src.frames] + ([] if isinstance(src.keys, KeyFrames) else [src.keys])
+    return any(isinstance(p, str) and is_raster(_abs(base, p)) for p in paths)
 
 
 def load_job(path: str, registry=None) -> JobSpec:
@@ -343,7 +377,8 @@ def reference_markdown(registry=None, only: str | None = "svgretarget") -> str:
     out += ["## `pipeline`", "",
             "An ordered list of stages; each item is a stage name, or `{use: NAME, with: {OPTION: VALUE}}`;",
             "`use` may also be `package.module:Class`. Left out, the default pipeline:",
-            "`" + ", ".join(DEFAULT_PIPELINE) + "`.", ""]
+            "`" + ", ".join(DEFAULT_PIPELINE) + "`;",
+            f"with raster source frames or keys, `{RASTER_STAGE}` comes after `load` (docs/raster.md).", ""]
     for name in registry.names():
         if only and not registry.origin(name).startswith(only + " "):
             continue

@@ -25,9 +25,13 @@ def _feed(h, path: str) -> None:
 
 
 def capture_digest(source_keys: str, frames: str, settings: list[str]) -> str:
-    """SHA-256 of the source keys, every frame file and the capture settings."""
+    """SHA-256 of the source keys (a file, or which frames are the keys), every frame file and
+    the capture settings."""
     h = hashlib.sha256(b"svgretarget capture 1\n")
-    for p in [source_keys] + _files(frames):
+    if not isinstance(source_keys, str):  # keys taken from the frames (source.keys: {frames: [...]})
+        h.update(f"keys={source_keys!r}\n".encode())
+        source_keys = ""
+    for p in ([source_keys] if source_keys else []) + _files(frames):
         if os.path.isfile(p):
             _feed(h, p)
     for s in settings:
