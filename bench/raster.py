@@ -1,0 +1,98 @@
+"""Raster sources: decoding (GIF, MP4) and tracing speed per frame, tracing accuracy, and memory
+while streaming a long clip. Not part of the test suite.
+
+    python bench/raster.py                 # 200 frames at 512 x 512
+    python bench/raster.py --frames 2000   # a longer clip (memory stays flat)
+
+Frames are a star-shaped figure of known outline, moving and turning, drawn with exact
+anti-aliasing (16 x 16 samples a pixel); one core (BLAS and ffmpeg threads are not counted on:
+ffmpeg decodes in its own process).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+from test_raster import coverage, paint, star, to_polygon_distance  # noqa: E402
+
+from svgretarget.io.frames import open_frames  # noqa: E402
+from svgretarget.io.tracing import TraceSettings, trace_pixels  # noqa: E402
+
+
+def figure(i: int, size: int) -> np.ndarray:
+    c = size / 2
+    poly = star(cx=c + 0.15 * size * np.cos(i / 7), cy=c + 0.1 * size * np.sin(i / 5), r=0.25 * size,
+                a=0.06 * size * (1 + 0.3 * np.sin(i / 3)))
+    t = i / 11
+    rot = np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
+    return (poly - c) @ rot.T + c
+
+
+def rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--frames", type=int, default=200)
+    ap.add_argument("--size", type=int, default=512)
+    args = ap.parse_args()
+    import imageio.v2 as iio
+    import imageio.v3 as iio3
+
+    n, size = args.frames, args.size
+    unique = min(n, 50)  # the clip loops over 50 drawn frames (drawing them is the slow part)
+    polys = [figure(i, size) for i in range(unique)]
+    images = [paint(coverage(p, size, size, 8)) for p in polys]
+    s = TraceSettings()
+    # tracing
+    errs = []
+    t0 = time.perf_counter()
+    for i in range(n):
+        z = trace_pixels(images[i % unique], s, "bench")[0].contours[0]
+        if i < unique:
+            errs.append(to_polygon_distance(z, polys[i])[0])
+    trace_s = (time.perf_counter() - t0) / n
+    t0 = time.perf_counter()
+    for i in range(n):
+        trace_pixels(images[i % unique], TraceSettings(smooth=False), "bench")
+    trace_raw = (time.perf_counter() - t0) / n
+    print(f"tracing {size}x{size}: {trace_s * 1e3:.2f} ms a frame ({1 / trace_s:.0f} frames/s), "
+          f"without smoothing {trace_raw * 1e3:.2f} ms; mean error {np.mean(errs):.4f} px "
+          f"(worst frame {np.max(errs):.4f})")
+    with tempfile.TemporaryDirectory() as tmp:
+        gif, mp4 = os.path.join(tmp, "c.gif"), os.path.join(tmp, "c.mp4")
+        iio3.imwrite(gif, np.stack([images[i % unique] for i in range(min(n, 200))]), duration=40, loop=0)
+        w = iio.get_writer(mp4, fps=24, quality=8, macro_block_size=16)
+        for i in range(n):
+            w.append_data(images[i % unique])
+        w.close()
+        for name, path in (("GIF", gif), ("MP4", mp4)):
+            t0 = time.perf_counter()
+            src = open_frames(path)
+            t_open = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            count = sum(1 for _ in src)
+            dec = (time.perf_counter() - t0) / count
+            t0 = time.perf_counter()
+            errs = []
+            for j, f in enumerate(src):
+                z = trace_pixels(f.pixels, s, f.where)[0].contours[0]
+                if j < unique:
+                    errs.append(to_polygon_distance(z, polys[j])[0])
+            both = (time.perf_counter() - t0) / count
+            print(f"{name} ({count} frames): open {t_open * 1e3:.0f} ms, decode {dec * 1e3:.2f} ms a frame, "
+                  f"decode + trace {both * 1e3:.2f} ms a frame; traced mean error {np.mean(errs):.4f} px")
+        print(f"peak RSS {rss_mb():.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
