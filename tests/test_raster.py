@@ -360,3 +360,35 @@ def test_without_the_raster_extra(tmp_path, monkeypatch):
     with pytest.raises(InputError, match=r"pip install 'svgretarget\[raster\]'") as exc:
         open_frames(str(tmp_path))
     assert "\n" not in str(exc.value)
+
+
+def test_retarget_error_against_the_truth_png_gif_mp4(hop_png, hop_module):
+    """The issue's measure: the retarget's error to the true target, raster against the same
+    frames given as SVG (within 1.25x through PNG and GIF, 1.5x through MP4)."""
+    from svgretarget.testing import scenario_error
+
+    root, out, pngs = hop_png
+    truth = hop_module.truth()
+    err = {}
+    specs = {"png": str(out / "png")}
+    imageio = pytest.importorskip("imageio.v3")
+    if not (out / "hop.gif").exists():
+        imageio.imwrite(out / "hop.gif", np.stack(pngs), duration=80, loop=0)
+    specs["gif"] = str(out / "hop.gif")
+    try:
+        import imageio.v2 as iio2
+        import imageio_ffmpeg  # noqa: F401
+
+        # macro_block_size 2: 400 x 300 is kept as it is (no resize to a multiple of 16)
+        iio2.mimwrite(out / "hop.mp4", pngs, fps=12, macro_block_size=2, quality=9)
+        specs["mp4"] = str(out / "hop.mp4")
+    except ImportError:
+        pass
+    for name, frames in specs.items():
+        _run_pair(root, out, frames, f"truth_{name}")
+        err[name] = scenario_error(_outlines(out / f"out_truth_{name}"), truth).mean()
+    err["svg"] = scenario_error(_outlines(out / "vector"), truth).mean()
+    print("retarget error to the truth (% of diagonal): " + ", ".join(f"{k} {v:.4f}" for k, v in err.items()))
+    assert err["png"] <= 1.25 * err["svg"] and err["gif"] <= 1.25 * err["svg"]
+    if "mp4" in err:
+        assert err["mp4"] <= 1.5 * err["svg"]
