@@ -29,11 +29,14 @@ def read_frames(spec: str, search_samples: int = 64, report_samples: int = 128, 
                 skip_bad: bool = False):
     """The frames' descriptors at two sample counts and their labels, the frames read one at a
     time (``(search (F, P, n1), report (F, P, n2), labels, frame numbers, page, skipped)``)."""
-    from .io.svgread import FrameSource
-    from .stages.sample import _match, _outlines
     from .core.contour import signed_area
+    from .io.frames import open_frames
+    from .stages.sample import _match, _outlines
+    from .stages.trace import TraceConfig, TracedFrames
 
-    frames = FrameSource(spec, include_hidden, tolerant=skip_bad)
+    # any frames input, raster too (traced with the trace stage's default settings)
+    frames = TracedFrames(open_frames(spec, include_hidden, tolerant=skip_bad), TraceConfig().settings(),
+                          tolerant=skip_bad)
     search, report, labels, numbers, skipped = [], [], [], [], []
     ref = ref_drawing = None
     for i, d in enumerate(frames):

@@ -150,3 +150,27 @@ def test_keys_refuses_to_overwrite_a_foreign_file_and_too_many_keys(tmp_path, fr
     assert res.exit_code == 1 and "will not overwrite" in res.output
     res = CliRunner().invoke(app, ["keys", str(frames_file), "-k", "99", "-o", str(tmp_path / "x.svg")])
     assert res.exit_code == 1 and "cannot choose 99 keys" in res.output
+
+
+def test_keys_reads_raster_frames_too(tmp_path):
+    # a folder of PNG frames goes through the frame reader and the trace stage, as a job's would
+    import subprocess
+    import sys
+
+    import numpy as np
+    from PIL import Image, ImageDraw
+
+    from svgretarget.testing import blob
+
+    pytest.importorskip("skimage")
+    for i in range(10):
+        z = 120 + 40 * blob([(2, 0.1 + 0.03 * i, 0.0), (3, 0.05, 0.3 * i)], samples=400)
+        im = Image.new("RGB", (240, 240), "white")
+        ImageDraw.Draw(im).polygon([(p.real, p.imag) for p in z], fill="black")
+        im.save(tmp_path / f"f{i:02d}.png")
+    out = tmp_path / "kp.svg"
+    res = subprocess.run([sys.executable, "-m", "svgretarget", "keys", str(tmp_path), "-k", "3", "-o", str(out)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "3 key poses" in res.stdout and out.read_text().count('inkscape:groupmode="layer"') >= 3
+    assert np.isfinite([float(x) for x in res.stdout.split("\n")[3].split()[1:4]]).all()
