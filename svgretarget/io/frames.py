@@ -20,6 +20,16 @@ class _NeedsWholeDocument(Exception):
     """A layer uses an element outside itself and <defs>: read the file the ordinary way."""
 
 
+def item_at(seq, i, at):
+    """``seq[i]`` for a sequence read by position with ``at(i)``: a slice gives a list, a negative
+    index counts from the end, one out of range raises IndexError."""
+    if isinstance(i, slice):
+        return [at(j) for j in range(*i.indices(len(seq)))]
+    if not -len(seq) <= i < len(seq):
+        raise IndexError(i)
+    return at(i % len(seq))
+
+
 class FrameSource(Sequence):
     """The source frames, read one at a time: a folder or glob of files, or the layers of one
     file (parsed incrementally, each layer dropped once it has been read), so that a long
@@ -67,11 +77,9 @@ class FrameSource(Sequence):
         return self._count
 
     def __getitem__(self, i):
-        if isinstance(i, slice):
-            return [self[j] for j in range(*i.indices(len(self)))]
-        if not -len(self) <= i < len(self):
-            raise IndexError(i)
-        i %= len(self)
+        return item_at(self, i, self._at)
+
+    def _at(self, i: int) -> Drawing:
         if self.files is not None:
             return self._file(self.files[i])
         for j, d in enumerate(self):

@@ -213,22 +213,19 @@ def keyframes(parts: list[OutPart], frame: int, precision: int = 3, interpolate:
     """Every contour's keyframe at ``frame`` (0-based), in slot order: a hold keyframe, or one
     eased linearly to the next."""
     ease = ',"i":{"x":[1],"y":[1]},"o":{"x":[0],"y":[0]}}' if interpolate else ',"h":1}'
-    out = []
-    for p in parts:
-        for n, z in enumerate(p.contours):
-            closed = not p.closed or bool(p.closed[n])
-            out.append(f'{{"t":{frame},"s":[{shape(z, closed, precision)}]{ease}')
-    return out
+    return [f'{{"t":{frame},"s":[{s}]{ease}' for s in _shapes(parts, precision)]
 
 
 def closing_keyframes(parts: list[OutPart], count: int, precision: int = 3) -> list[str]:
     """The keyframes at ``count`` that tween the last frame back to the first (``parts``)."""
-    out = []
+    return [f'{{"t":{count},"s":[{s}]}}' for s in _shapes(parts, precision)]
+
+
+def _shapes(parts: list[OutPart], precision: int):
+    """Every contour's shape, in slot order."""
     for p in parts:
         for n, z in enumerate(p.contours):
-            closed = not p.closed or bool(p.closed[n])
-            out.append(f'{{"t":{count},"s":[{shape(z, closed, precision)}]}}')
-    return out
+            yield shape(z, not p.closed or bool(p.closed[n]), precision)
 
 
 class KeyframeStore:

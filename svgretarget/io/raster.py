@@ -19,6 +19,7 @@ from typing import Any
 
 from ..errors import InputError
 from .drawing import Drawing, Page
+from .frames import item_at
 
 #: Still images a folder or glob of frames may hold (read by Pillow).
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm", ".pbm", ".tga")
@@ -176,11 +177,9 @@ class RasterSource(Sequence):
                            clip=self.files is None)
 
     def __getitem__(self, i):
-        if isinstance(i, slice):
-            return [self[j] for j in range(*i.indices(len(self)))]
-        if not -len(self) <= i < len(self):
-            raise IndexError(i)
-        i %= len(self)
+        return item_at(self, i, self._at)
+
+    def _at(self, i: int):
         if self.kind == "files":
             Image = need("PIL.Image")
             try:
