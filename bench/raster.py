@@ -53,14 +53,15 @@ def main() -> None:
     polys = [figure(i, size) for i in range(unique)]
     images = [paint(coverage(p, size, size, 8)) for p in polys]
     s = TraceSettings()
-    # tracing
-    errs = []
+    # tracing (after a warm-up: the first frames pay for imports and caches)
+    for i in range(10):
+        trace_pixels(images[i % unique], s, "warm-up")
     t0 = time.perf_counter()
     for i in range(n):
-        z = trace_pixels(images[i % unique], s, "bench")[0].contours[0]
-        if i < unique:
-            errs.append(to_polygon_distance(z, polys[i])[0])
+        trace_pixels(images[i % unique], s, "bench")
     trace_s = (time.perf_counter() - t0) / n
+    errs = [to_polygon_distance(trace_pixels(images[i], s, "bench")[0].contours[0], polys[i])[0]
+            for i in range(unique)]
     t0 = time.perf_counter()
     for i in range(n):
         trace_pixels(images[i % unique], TraceSettings(smooth=False), "bench")
@@ -83,12 +84,13 @@ def main() -> None:
             count = sum(1 for _ in src)
             dec = (time.perf_counter() - t0) / count
             t0 = time.perf_counter()
-            errs = []
+            traced = []
             for j, f in enumerate(src):
                 z = trace_pixels(f.pixels, s, f.where)[0].contours[0]
                 if j < unique:
-                    errs.append(to_polygon_distance(z, polys[j])[0])
+                    traced.append(z)
             both = (time.perf_counter() - t0) / count
+            errs = [to_polygon_distance(z, polys[j])[0] for j, z in enumerate(traced)]
             print(f"{name} ({count} frames): open {t_open * 1e3:.0f} ms, decode {dec * 1e3:.2f} ms a frame, "
                   f"decode + trace {both * 1e3:.2f} ms a frame; traced mean error {np.mean(errs):.4f} px")
         print(f"peak RSS {rss_mb():.0f} MB")
