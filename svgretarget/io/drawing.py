@@ -25,6 +25,29 @@ class Part:
     style: tuple = ()
 
 
+class DeferredPart(Part):
+    """A :class:`Part` whose path data is sampled when its contours are first asked for.
+
+    The frames of a long job are read this way: the reading process only walks the XML, and the
+    path data is sampled where the frame is used (a worker process, when there are several).
+    ``outlines`` is a callable giving ``(contours, closed)``; it raises the
+    :class:`~svgretarget.errors.InputError` that reading would have raised, naming the part.
+    """
+
+    def __init__(self, label: str, style: tuple, outlines):
+        object.__setattr__(self, "label", label)
+        object.__setattr__(self, "style", style)
+        object.__setattr__(self, "_outlines", outlines)
+
+    @property
+    def contours(self) -> tuple:
+        return self._outlines()[0]
+
+    @property
+    def closed(self) -> tuple:
+        return self._outlines()[1]
+
+
 @dataclass(frozen=True)
 class Drawing:
     """One key pose or one frame: its label and parts in document (z) order.

@@ -38,6 +38,11 @@ class FrameSource(Sequence):
     ``len()`` is known up front, iteration yields :class:`Drawing` objects in order, and
     ``page`` is the page of the frames. A layer that uses an element of another layer falls back
     to reading the whole file. ``left_out`` is what the frames read so far left out.
+
+    The parts are :class:`~.drawing.DeferredPart`: reading walks the XML only, and each part's
+    path data is sampled when its contours are first used, so with several workers the sampling
+    (most of the reading's cost) is done in them. A path data error then surfaces there, with
+    the same message.
     """
 
     def __init__(self, spec: str, include_hidden_layers: bool = True, tolerant: bool = False):
@@ -89,7 +94,7 @@ class FrameSource(Sequence):
 
     def _file(self, path: str) -> Drawing:
         try:
-            return self._note(read_drawing(path)[0])
+            return self._note(read_drawing(path, deferred=True)[0])
         except InputError as exc:
             if not self.tolerant:
                 raise
@@ -106,7 +111,7 @@ class FrameSource(Sequence):
         except _NeedsWholeDocument:
             # restart from the whole document, skipping the frames already given
             done = self._given
-            for d in read_layers(self.spec, self.include_hidden, self.tolerant).layers[done:]:
+            for d in read_layers(self.spec, self.include_hidden, self.tolerant, deferred=True).layers[done:]:
                 yield self._note(d)
 
     def _stream(self):
@@ -134,6 +139,7 @@ class FrameSource(Sequence):
             if reader is None:
                 reader = _Reader(self.spec, root, self.include_hidden, ids={}, styles=self._styles)
                 reader.missing = _NeedsWholeDocument
+                reader.deferred = True  # path data is sampled where the frame is used
                 if reader.sheet is not None and reader.sheet.structural:
                     raise _NeedsWholeDocument()
             index += 1

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import leftout
-from .drawing import Document, Drawing, Page, Part
+from .drawing import DeferredPart, Document, Drawing, Page, Part
 from .geometry import apply, number, parse_transform, path_to_polylines, shape_to_d
 from .units import AXIS, is_plain, length
 from .viewport import translate, viewbox, viewbox_matrix
@@ -128,6 +128,8 @@ class _Reader:
         self._seen: set = set()
         self._context = None
         self._polylines: dict = {}
+        #: parts as :class:`DeferredPart`: path data sampled where the drawing is used
+        self.deferred = False
 
     def match_css(self) -> None:
         """Match the style sheet against the tree as it is now (streaming reads call it per layer)."""
@@ -357,21 +359,14 @@ class _Reader:
         if not d:
             return
         label = self.label(el, f"part-{len(out) + 1}")
-        try:
-            polylines = self._polylines.get(d)
-            if polylines is None:  # an element drawn by several <use>s is sampled once
-                polylines = self._polylines[d] = path_to_polylines(d)
-        except InputError as exc:
-            raise InputError(f"{self.path}: {where}, part {label!r}: {exc}") from None
-        contours, closed = [], []
-        for z, is_closed in polylines:
-            z = apply(m, z)
-            if not np.all(np.isfinite(z)):
-                raise InputError(f"{self.path}: {where}, part {label!r}: NaN or infinite coordinates")
-            contours.append(z)
-            closed.append(is_closed and tag not in ("line", "polyline"))
-        if not contours:
-            return
+        where = f"{self.path}: {where}, part {label!r}"
+        data = self._polylines.get(d)
+        if data is None:  # an element drawn by several <use>s is sampled once
+            data = self._polylines[d] = _PathData(d)
+        outlines = _Outlines(data, m, tag not in ("line", "polyline"), where)
+        if not (self.deferred and _DRAWS.search(d)):
+            if not outlines()[0]:
+                return
         if tag in _MARKABLE:
             for k in _MARKERS:
                 self.refer("marker", style.get(k))
@@ -379,8 +374,12 @@ class _Reader:
         width = self.stroke_width(style, m, vp)
         if width is not None:
             style["stroke-width"] = width
-        out.append(Part(label, tuple(contours), tuple(closed),
-                        tuple((k, style[k]) for k in STYLE_PROPS if k in style)))
+        style = tuple((k, style[k]) for k in STYLE_PROPS if k in style)
+        if self.deferred:
+            out.append(DeferredPart(label, style, outlines))
+        else:
+            contours, closed = outlines()
+            out.append(Part(label, contours, closed, style))
 
     def stroke_width(self, style: dict, m, vp) -> str | None:
         """``stroke-width`` in root user units: in px, times the scale of the element's
@@ -394,6 +393,51 @@ class _Reader:
         w = length(sw, None, vp)
         return sw if w is None else _fmt(w * s)
 
+#: A drawing command: path data with one draws a segment (a moveto alone, or with only
+#: closepaths, may draw nothing, and is sampled at once to tell).
+_DRAWS = re.compile(r"[LlHhVvCcSsQqTtAa]")
+
+
+class _PathData:
+    """One element's path data, sampled once however many parts use it."""
+
+    __slots__ = ("d", "polylines")
+
+    def __init__(self, d: str):
+        self.d, self.polylines = d, None
+
+    def sampled(self) -> list:
+        if self.polylines is None:
+            self.polylines = path_to_polylines(self.d)
+        return self.polylines
+
+
+class _Outlines:
+    """A part's contours in root user space, sampled from its path data when first asked for:
+    ``() -> (contours, closed)``, raising :class:`InputError` naming the part (``where``)."""
+
+    __slots__ = ("data", "matrix", "closable", "where", "value")
+
+    def __init__(self, data: _PathData, matrix, closable: bool, where: str):
+        self.data, self.matrix, self.closable, self.where, self.value = data, matrix, closable, where, None
+
+    def __call__(self) -> tuple[tuple, tuple]:
+        if self.value is None:
+            try:
+                polylines = self.data.sampled()
+            except InputError as exc:
+                raise InputError(f"{self.where}: {exc}") from None
+            contours, closed = [], []
+            for z, is_closed in polylines:
+                z = apply(self.matrix, z)
+                if not np.all(np.isfinite(z)):
+                    raise InputError(f"{self.where}: NaN or infinite coordinates")
+                contours.append(z)
+                closed.append(is_closed and self.closable)
+            self.value = (tuple(contours), tuple(closed))
+        return self.value
+
+
 def _is_layer(el) -> bool:
     return _local(el.tag) == "g" and el.get(f"{{{INKSCAPE_NS}}}groupmode") == "layer"
 
@@ -402,7 +446,8 @@ def _page(root) -> Page:
     return Page(root.get("width"), root.get("height"), root.get("viewBox"))
 
 
-def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = False) -> Document:
+def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = False,
+                deferred: bool = False) -> Document:
     """Read an SVG whose layers (or, without layers, top-level groups) are key poses or frames.
 
     Parameters
@@ -414,6 +459,9 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
         elements inside a layer are always skipped.
     tolerant : bool
         Return a layer that cannot be read as a drawing with ``error`` set instead of raising.
+    deferred : bool
+        Parts as :class:`DeferredPart`: path data is sampled (and its errors raised) when the
+        contours are first asked for.
 
     Returns
     -------
@@ -423,6 +471,7 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
     """
     root = _parse_xml(path)
     reader = _Reader(path, root, include_hidden_layers)
+    reader.deferred = deferred
     groups = [el for el in root if _is_layer(el)]
     if not groups:
         groups = [el for el in root if _local(el.tag) == "g"]
@@ -454,11 +503,12 @@ def _layer(reader: "_Reader", g, i: int, tolerant: bool) -> Drawing:
     return Drawing(label, tuple(parts), reader.path, None, tuple(reader.left))
 
 
-def read_drawing(path: str) -> tuple[Drawing, Page]:
+def read_drawing(path: str, deferred: bool = False) -> tuple[Drawing, Page]:
     """Read a whole SVG file (plain or gzip-compressed) as one drawing (one frame), labelled by
-    its file name."""
+    its file name (``deferred``: see :func:`read_layers`)."""
     root = _parse_xml(path)
     reader = _Reader(path, root, False)
+    reader.deferred = deferred
     parts: list[Part] = []
     label = os.path.splitext(os.path.basename(path))[0]
     reader.start()
