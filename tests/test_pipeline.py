@@ -333,16 +333,16 @@ def test_digests_use_the_registry_the_caller_passed_in(hop):
 
 def test_batches_bring_their_neighbours_frames_as_context():
     # frames stream through a window: each batch holds up to 16 frames either side of its own
-    from svgretarget.pipeline import Job, _batches, drop_context
+    from svgretarget.pipeline import Job, drop_context, frame_batches
 
     job = Job(spec=None, frames=tuple(range(300)))
-    parts = list(_batches(job, True, 128, 16))
+    parts = list(frame_batches(job, True, 128, 16))
     assert [(p.frame_offset, p.context, p.frames[0], p.frames[-1]) for p in parts] == [
         (0, (0, 16), 0, 143), (112, (16, 16), 112, 271), (240, (16, 0), 240, 299)]
     own = [drop_context(p) for p in parts]
     assert sum((p.frames for p in own), ()) == job.frames
     assert [p.frame_offset for p in own] == [0, 128, 256] and all(p.context == (0, 0) for p in own)
-    assert [p.frames for p in _batches(job, True, 128, 0)] == [p.frames for p in own]
+    assert [p.frames for p in frame_batches(job, True, 128, 0)] == [p.frames for p in own]
 
 
 def test_tracking_windows_follow_frame_numbers_not_batches():
