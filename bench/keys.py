@@ -143,17 +143,23 @@ CHARACTERS = ["limbs", "blob"]
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--first-seed", type=int, default=0,
+                    help="seeds first-seed .. first-seed + seeds - 1 (2 and up: held out from tuning)")
+    ap.add_argument("--methods", help="comma-separated, of: " + ", ".join(METHODS))
     ap.add_argument("--json")
     ap.add_argument("--character", choices=["limbs", "blob"])
     args = ap.parse_args(argv)
     global CHARACTERS
+    if args.methods:
+        for m in set(METHODS) - set(args.methods.split(",")):
+            del METHODS[m]
     CHARACTERS = [args.character] if args.character else ["limbs", "blob"]
     rows = []
     print("| character | kind | K | F | seed | method | recovered | fit mean % | fit p90 % | true keys mean % | "
           "self-retarget % | true keys self % | ratio | s |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for character, kind, k, seed in [(c, kd, k, s) for c in CHARACTERS for kd in ("path", "random", "near")
-                                     for k in (3, 4, 6) for s in range(args.seeds)]:
+                                     for k in (3, 4, 6) for s in range(args.first_seed, args.first_seed + args.seeds)]:
         r = run_case(kind, k, 10 * k, seed, character)
         rows.append(r)
         for m in METHODS:

@@ -3,6 +3,7 @@ while streaming a long clip. Not part of the test suite.
 
     python bench/raster.py                 # 200 frames at 512 x 512
     python bench/raster.py --frames 2000   # a longer clip (memory stays flat)
+    python bench/raster.py --job 10000 --size 256   # the job as a process on a 10,000-frame MP4: peak RSS
 
 Frames are a star-shaped figure of known outline, moving and turning, drawn with exact
 anti-aliasing (16 x 16 samples a pixel); one core (BLAS and ffmpeg threads are not counted on:
@@ -40,11 +41,48 @@ def rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
+def job_memory(frames: int, size: int) -> None:
+    """``svgretarget run`` as a process on an H.264 clip of ``frames`` frames (keys
+    ``{frames: [1, 6, 11]}``, output a motion file): peak RSS of the process, by ``/usr/bin/time``."""
+    import subprocess
+
+    import imageio.v2 as iio
+
+    from svgretarget.testing import bezier_path_data, layered_svg
+
+    unique = min(frames, 50)
+    polys = [figure(i, size) for i in range(unique)]
+    images = [paint(coverage(p, size, size, 4)) for p in polys]
+    with tempfile.TemporaryDirectory() as d:
+        w = iio.get_writer(f"{d}/clip.mp4", fps=24, quality=8, macro_block_size=16)
+        for i in range(frames):
+            w.append_data(images[i % unique])
+        w.close()
+        # a target of three poses: the figure's own outlines at the key frames, made wider
+        tk = [(f"k{i}", [("body", bezier_path_data(complex(size / 2, size / 2) + 1.2 * (z - size / 2)))])
+              for i, z in ((i, polys[i][:, 0] + 1j * polys[i][:, 1]) for i in (0, 5, 10))]
+        with open(f"{d}/tk.svg", "w") as fh:
+            fh.write(layered_svg(tk, size, size))
+        with open(f"{d}/job.yaml", "w") as fh:
+            fh.write("source: {keys: {frames: [1, 6, 11]}, frames: clip.mp4}\ntarget: {keys: tk.svg}\n"
+                     "output: {motion: motion.json}\n")
+        exe = os.path.join(os.path.dirname(sys.executable), "svgretarget")
+        t0 = time.perf_counter()
+        subprocess.run(["/usr/bin/time", "-f", "%M", "-o", f"{d}/rss", exe, "run", "-q", f"{d}/job.yaml"], check=True)
+        wall = time.perf_counter() - t0
+        with open(f"{d}/rss") as fh:
+            rss = int(fh.read().split()[-1]) / 1024
+        print(f"job on a {frames}-frame {size}x{size} H.264 clip: peak RSS {rss:.0f} MiB, {wall:.0f} s")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--frames", type=int, default=200)
     ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--job", type=int, metavar="FRAMES", help="only the job's peak memory on a clip of FRAMES frames")
     args = ap.parse_args()
+    if args.job:
+        return job_memory(args.job, args.size)
     import imageio.v2 as iio
     import imageio.v3 as iio3
 

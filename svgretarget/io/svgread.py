@@ -103,6 +103,7 @@ class _Reader:
         self.path = path
         self.root = root
         self.include_hidden = include_hidden
+        self.guides = 0  # guide sublayers skipped in the current layer
         if ids is None:
             ids, found = {}, []
             for el in root.iter():
@@ -245,6 +246,9 @@ class _Reader:
             raise InputError(f"{self.path}: {where}: elements nested too deep (a <use> cycle?)")
         tag = _local(el.tag)
         if tag in _SKIP or not self.passes(el):
+            return
+        if depth > 0 and _is_guide(el):
+            self.guides += 1  # the source pose the artist drew over, not part of the drawing
             return
         props = self.declared(el)
         if self.include_hidden and depth == 0:  # a hidden layer is still a pose
@@ -398,6 +402,11 @@ def _is_layer(el) -> bool:
     return _local(el.tag) == "g" and el.get(f"{{{INKSCAPE_NS}}}groupmode") == "layer"
 
 
+def _is_guide(el) -> bool:
+    """A sublayer labelled ``guide...`` (``svgretarget keys`` writes one in each pose layer)."""
+    return _is_layer(el) and (el.get(f"{{{INKSCAPE_NS}}}label") or "").strip().lower().startswith("guide")
+
+
 def _page(root) -> Page:
     return Page(root.get("width"), root.get("height"), root.get("viewBox"))
 
@@ -443,10 +452,12 @@ def _layer(reader: "_Reader", g, i: int, tolerant: bool) -> Drawing:
     parts: list[Part] = []
     try:
         reader.start()
+        reader.guides = 0
         matrix, style, vp = reader.context()
         reader.collect(g, matrix, style, f"layer {label!r}", parts, 0, vp)
         if not parts:
-            raise InputError(f"{reader.path}: layer {label!r} has no drawable paths{_said(reader.left)}")
+            hint = " outside its guide sublayer: draw the pose in its other sublayer" if reader.guides else ""
+            raise InputError(f"{reader.path}: layer {label!r} has no drawable paths{hint}{_said(reader.left)}")
     except InputError as exc:
         if not tolerant:
             raise
