@@ -109,7 +109,8 @@ def self_retarget(keys: list[np.ndarray], outlines) -> float:
 METHODS = {"forward": {"method": "greedy", "refine": 0},
            "greedy": {"method": "greedy"},
            "greedy-nonneg": {"method": "greedy", "opts": dataclasses.replace(SEARCH_FIT, lower=0.0)},
-           "kmedoids": {"method": "kmedoids"}}
+           "kmedoids": {"method": "kmedoids"},
+           "extremes": {"method": "extremes"}}
 
 
 def run_case(kind: str, k: int, frames: int, seed: int, character: str = "limbs", n: int = 64,

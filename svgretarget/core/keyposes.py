@@ -26,6 +26,7 @@ import numpy as np
 
 from .options import WeightOptions
 from .register import register_keys
+from .fourier import shift
 from .similarity import fourier_similarity
 from .weights import fit_weights
 
@@ -221,6 +222,43 @@ def kmedoids_keys(desc: np.ndarray, k: int, distances: np.ndarray | None = None,
     return Selection("kmedoids", tuple(tuple(kmedoids(dist, j)) for j in range(1, top + 1)))
 
 
+def normalised(desc: np.ndarray, distances: np.ndarray | None = None) -> np.ndarray:
+    """Each frame's main outline moved onto the most central frame's pose (similarity and start
+    point undone), centred: shape (F, N)."""
+    v = desc[:, 0]
+    dist = pose_distances(desc) if distances is None else distances
+    ref = int(np.argmin(dist.mean(axis=0)))
+    sim = fourier_similarity(v, v[ref][None], 1, refine=2)
+    s, t, m = sim.scale[:, 0], sim.translation[:, 0], sim.shift[:, 0]
+    w = v.copy()
+    w[:, 0] -= t
+    # V ~ s * shift(R, m) + t: so shift((V - t) / s, -m) is the frame in R's pose
+    w = shift(w / s[:, None], -m)
+    w[:, 0] = 0
+    return w
+
+
+def extreme_keys(desc: np.ndarray, k: int, distances: np.ndarray | None = None, upto: int | None = None) -> Selection:
+    """The corners of the frames' blend simplex, by successive projection (SPA) on the
+    normalised descriptors: the frame farthest from the mean, then each time the frame farthest
+    from the affine span of those chosen. Frames that are blends of K keys have the keys as
+    corners, so this recovers key frames; nested sets for 1..``upto`` keys."""
+    x = normalised(desc, distances)
+    x = np.concatenate([x.real, x.imag], axis=1)
+    x = x - x.mean(axis=0)
+    top = min(max(k, upto or k), desc.shape[0])
+    chosen = [int(np.argmax((x ** 2).sum(axis=1)))]
+    r = x - x[chosen[0]]
+    while len(chosen) < top:
+        n = (r ** 2).sum(axis=1)
+        n[chosen] = -1.0
+        c = int(np.argmax(n))
+        chosen.append(c)
+        u = r[c] / max(np.linalg.norm(r[c]), 1e-300)
+        r = r - np.outer(r @ u, u)
+    return Selection("extremes", tuple(tuple(sorted(chosen[:j])) for j in range(1, top + 1)))
+
+
 @dataclass(frozen=True)
 class ErrorRow:
     """The expected fit error with ``keys`` keys, as RMS relative descriptor error in percent
@@ -257,4 +295,6 @@ def select(desc: np.ndarray, k: int, method: str = "greedy", upto: int | None = 
         return greedy_keys(desc, upto, opts, candidates, dist, refine, (k,) if counts is None else counts)
     if method == "kmedoids":
         return kmedoids_keys(desc, k, dist, upto)
-    raise ValueError(f"unknown key selection method {method!r}: greedy or kmedoids")
+    if method == "extremes":
+        return extreme_keys(desc, k, dist, upto)
+    raise ValueError(f"unknown key selection method {method!r}: greedy, kmedoids or extremes")
