@@ -143,7 +143,7 @@ class Write:
                     closing = closing_keyframes(first, count, prec) if self.config.interpolate else None
                     done.add(out.lottie, atomic_write(out.lottie, keys.stream(pieces, closing)))
             if out.motion:
-                done.add(out.motion, atomic_write(out.motion, motion.to_json(motion_of(job))))
+                done.add(out.motion, atomic_write(out.motion, motion.json_pieces(motion_of(job))))
             complete = True
         finally:
             # what reached the disk is ours, even if the run stopped half way; our frames of an

@@ -42,18 +42,22 @@ def _per_key(row: np.ndarray):
     return _pair(row[0]) if np.all(row == row[0]) else [_pair(c) for c in row]
 
 
-def to_json(m: Motion) -> str:
+def _frame(m: Motion, i: int) -> dict:
     fit = m.fit
-    frames = []
-    for i in range(fit.weights.shape[0]):
-        frames.append({
-            "label": m.frame_labels[i],
-            "number": int(m.frame_numbers[i]),
-            "scale": _per_key(fit.scale[i]),
-            "translation": _per_key(fit.translation[i]),
-            "weights": [[float(x) for x in band] for band in fit.weights[i]],
-            "error": float(fit.error[i]) if fit.error.size else None,
-        })
+    return {
+        "label": m.frame_labels[i],
+        "number": int(m.frame_numbers[i]),
+        "scale": _per_key(fit.scale[i]),
+        "translation": _per_key(fit.translation[i]),
+        "weights": [[float(x) for x in band] for band in fit.weights[i]],
+        "error": float(fit.error[i]) if fit.error.size else None,
+    }
+
+
+def json_pieces(m: Motion):
+    """The motion file's text in pieces, a frame at a time: a long motion is never one string
+    (nor one tree of Python floats). The pieces join to ``json.dumps(doc, indent=1)``."""
+    fit = m.fit
     doc = {
         "format": FORMAT,
         "version": VERSION,
@@ -63,13 +67,27 @@ def to_json(m: Motion) -> str:
         "keys": list(m.keys),
         "band_edges": [int(e) for e in fit.band_edges],
         "page": {"width": m.page.width, "height": m.page.height, "viewBox": m.page.viewbox},
-        "frames": frames,
+        "frames": [],
     }
-    return json.dumps(doc, indent=1) + "\n"
+    count = fit.weights.shape[0]
+    head = json.dumps(doc, indent=1)
+    if not count:
+        yield head + "\n"
+        return
+    yield head[: -len("[]\n}")] + "[\n"
+    for i in range(count):
+        # a frame two levels down: json's indent=1, each line pushed in by two
+        text = "  " + json.dumps(_frame(m, i), indent=1).replace("\n", "\n  ")
+        yield text + (",\n" if i + 1 < count else "\n")
+    yield " ]\n}\n"
+
+
+def to_json(m: Motion) -> str:
+    return "".join(json_pieces(m))
 
 
 def save(path: str, m: Motion) -> None:
-    atomic_write(path, to_json(m))
+    atomic_write(path, json_pieces(m))
 
 
 def _complex_rows(value, k: int, where: str) -> np.ndarray:

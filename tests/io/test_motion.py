@@ -36,6 +36,18 @@ def test_round_trip_is_exact(tmp_path, per_key):
     assert motion.to_json(back) == path.read_text()
 
 
+@pytest.mark.parametrize("frames", [0, 1, 5])
+def test_streamed_text_is_the_documents_json(frames):
+    # written a frame at a time, the file is still exactly json.dumps(document, indent=1)
+    m = _motion()
+    fit = m.fit.take(slice(0, frames))
+    m = motion.Motion(fit, m.keys, m.frame_labels[:frames], m.frame_numbers[:frames], m.page, m.digest, 256)
+    pieces = list(motion.json_pieces(m))
+    text = "".join(pieces)
+    assert text == json.dumps(json.loads(text), indent=1) + "\n"
+    assert len(json.loads(text)["frames"]) == frames and len(pieces) == (1 if frames == 0 else frames + 2)
+
+
 @pytest.mark.parametrize("edit, message", [
     (lambda d: d.update(format="other"), "not an svgretarget motion file"),
     (lambda d: d.update(version=99), "version 99"),
