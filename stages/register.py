@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+import numpy as np
+
 from svgretarget.config import option
 from svgretarget.core.fourier import descriptors
 from svgretarget.core.register import register_keys
@@ -26,7 +28,7 @@ class Register:
     streams = True  # a map over frames: the runner may give it a batch at a time
     Config = RegisterConfig
     requires = ("source_samples", "frame_samples", "target_samples", "target_layout")
-    provides = ("source_desc", "frame_desc", "target_desc")
+    provides = ("source_desc", "frame_desc", "target_desc", "target_shifts")
 
     def __init__(self, config: RegisterConfig):
         self.config = config
@@ -38,14 +40,15 @@ class Register:
             raise InputError(f"register.reference: {ref + 1} is past the last key ({k})")
         tgt = descriptors(job.target_samples)
         closed = [c for part in job.target_layout for c in part.closed]
+        shifts = np.zeros(tgt.shape[:2])
         for p, is_closed in enumerate(closed):
             if is_closed:  # open paths keep their start: it is a real correspondence
-                tgt[:, p], _ = register_keys(tgt[:, p], ref, self.config.emphasis)
+                tgt[:, p], shifts[:, p] = register_keys(tgt[:, p], ref, self.config.emphasis)
         if job.source_samples is None:  # applying a saved motion: the target alone
-            return dataclasses.replace(job, target_desc=tgt)
+            return dataclasses.replace(job, target_desc=tgt, target_shifts=shifts)
         src = descriptors(job.source_samples)
         for p in range(src.shape[1]):
             src[:, p], _ = register_keys(src[:, p], ref, self.config.emphasis)
         # the frames' descriptors replace their samples (one copy of a long sequence, not two)
         return dataclasses.replace(job, source_desc=src, frame_desc=descriptors(job.frame_samples), frame_samples=None,
-                                   target_desc=tgt)
+                                   target_desc=tgt, target_shifts=shifts)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from svgretarget.config import option
-from svgretarget.core.contour import degenerate_reason, orient, resample, signed_area
+from svgretarget.core.contour import arc_fraction, degenerate_reason, orient, resample, signed_area
 from svgretarget.errors import InputError, NoUsableFrames
 from svgretarget.io.svgread import match_labels
 from svgretarget.pipeline import Job, PartLayout
@@ -75,6 +75,25 @@ def _closed_loop(z: np.ndarray, closed: bool) -> np.ndarray:
     return z if closed else np.concatenate([z, z[-2:0:-1]])
 
 
+def _node_params(z: np.ndarray, loop: np.ndarray, closed: bool, nodes) -> tuple[np.ndarray, np.ndarray]:
+    """The drawn nodes of contour ``z`` on its sampled loop (as :func:`_closed_loop` of
+    :func:`orient` made it): their parameters ``u`` in turns (sample ``j`` of ``N`` is at
+    ``j / N``), sorted, and the turn of the tangent at each (degrees)."""
+    m = z.shape[0]
+    index, turn = np.asarray(nodes.index, dtype=int), np.asarray(nodes.turn, dtype=float)
+    if closed:
+        if signed_area(z) < 0:  # orient ran the points backwards, from the same start
+            index = (m - index) % m
+    else:  # the ends are corners; the way back has the same nodes, mirrored
+        ends = {0, m - 1}
+        inner = [(i, t) for i, t in zip(index, turn) if i not in ends]
+        index = np.array([0, m - 1] + [i for i, _ in inner] + [2 * (m - 1) - i for i, _ in inner], dtype=int)
+        turn = np.array([180.0, 180.0] + [t for _, t in inner] * 2)
+    u = arc_fraction(loop)[index]
+    order = np.argsort(u, kind="stable")
+    return u[order], turn[order]
+
+
 class Sample:
     """Resample the source's driving outline and every target contour into N points."""
 
@@ -82,7 +101,7 @@ class Sample:
     streams = True  # a map over frames: the runner may give it a batch at a time
     Config = SampleConfig
     requires = ("source_keys", "target_keys", "frames")
-    provides = ("source_samples", "frame_samples", "target_samples", "target_layout",
+    provides = ("source_samples", "frame_samples", "target_samples", "target_layout", "target_nodes",
                 "frame_numbers", "frame_labels", "skipped")
 
     def __init__(self, config: SampleConfig):
@@ -137,14 +156,20 @@ class Sample:
             flips = tuple(bool(c and signed_area(z) < 0) for z, c in zip(part.contours, part.closed))
             layout.append(PartLayout(part.label, part.style, part.closed, flips))
         tgt = np.empty((len(paired), sum(len(p.contours) for p in paired[0]), n), dtype=complex)
+        nodes = []
         for k, (d, parts) in enumerate(zip(job.target_keys.layers, paired)):
             c = 0
+            nodes.append([])
             for part in parts:
-                for z, closed in zip(part.contours, part.closed):
+                drawn = getattr(part, "nodes", ()) or (None,) * len(part.contours)
+                for z, closed, at in zip(part.contours, part.closed, drawn):
                     why = degenerate_reason(z) if closed else (None if np.ptp(np.abs(z - z[0])) > 0 else "zero length")
                     if why:
                         raise InputError(f"{_where(d)}, part {part.label!r}: cannot use the outline: {why}")
                     loop = _closed_loop(orient(z) if closed else z, closed)
                     tgt[k, c] = resample(loop, n)
+                    nodes[k].append(None if at is None else _node_params(z, loop, closed, at))
                     c += 1
-        return dataclasses.replace(job, target_samples=tgt, target_layout=tuple(layout))
+        known = all(x is not None for key in nodes for x in key)
+        return dataclasses.replace(job, target_samples=tgt, target_layout=tuple(layout),
+                                   target_nodes=tuple(tuple(key) for key in nodes) if known else None)

@@ -16,13 +16,13 @@ import numpy as np
 
 from svgretarget import __version__
 from svgretarget.config import option
-from svgretarget.core.curves import hermite
 from svgretarget.errors import InputError
 from svgretarget.io import manifest, motion
 from svgretarget.io.lottieout import KeyframeStore, closing_keyframes, keyframes, lottie_pieces
 from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, animation_pieces, atomic_write, layered_shell,
                                    metadata, with_path_data)
-from svgretarget.outputs import frame_ids, motion_of, output_digest_of, output_parts, segment_counts
+from svgretarget.outputs import (first_knots, fitted_curves, frame_ids, motion_of, output_digest_of, output_parts,
+                                 plan_knots)
 from svgretarget.pipeline import BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, StageRegistry, row_batches
 
 
@@ -31,7 +31,9 @@ class WriteConfig:
     curves: Literal["bezier", "polyline"] = option("bezier", "cubic Béziers fitted from the Fourier "
                                                              "series, or the sampled polygons")
     tolerance: float = option(0.1, "largest deviation of the Béziers from the retargeted outline, in "
-                                   "user units", min=1e-6)
+                                   "user units: segments are split until every frame is within it", min=1e-6)
+    corner: float = option(25.0, "a node of the target keys whose tangent turns by more than this many degrees "
+                                 "stays a corner (a cusp node); the others are smooth", min=0.0, max=180.0)
     precision: int = option(3, "decimal places of coordinates", min=0, max=12)
     interpolate: bool = option(False, "tween the animations (SMIL and Lottie) linearly between frames "
                                       "instead of holding each for 1/fps s")
@@ -40,12 +42,12 @@ class WriteConfig:
 @dataclass
 class _Pending:
     """What the write stage holds between batches: the retargeted rows, on disk, and the
-    segment counts so far."""
+    Béziers' knots so far (per contour)."""
 
     store: Any  # a temporary binary file of complex rows
     shape: tuple = ()  # of one frame's row
     rows: int = 0
-    counts: list | None = None
+    knots: list | None = None
 
     def read(self, start: int, stop: int) -> np.ndarray:
         size = int(np.prod(self.shape))
@@ -58,7 +60,7 @@ class Write:
 
     It takes the frames in batches (``begin``, ``add`` per batch, ``finish``), so a long
     sequence is never all in memory: the retargeted rows wait in a temporary file until the
-    Bézier segment counts are known, then every output is written as a stream.
+    Béziers' knots are known, then every output is written as a stream.
     """
 
     name = "write"
@@ -96,7 +98,8 @@ class Write:
         """Keep a batch's retargeted rows (descriptors for Béziers, else the polygons)."""
         rows = job.result_desc if self.config.curves == "bezier" else job.result
         if self.config.curves == "bezier":
-            state.counts = segment_counts(rows, self.config.tolerance, state.counts)
+            knots = state.knots or first_knots(job, self.config.corner)
+            state.knots = plan_knots(rows, self.config.tolerance, knots)
         state.shape = rows.shape[1:]
         np.ascontiguousarray(rows, dtype=complex).tofile(state.store)
         state.rows += rows.shape[0]
@@ -175,8 +178,9 @@ class Write:
                 for start in range(0, state.rows, BATCH):
                     rows = state.read(start, min(start + BATCH, state.rows))
                     if self.config.curves == "bezier":
-                        curves = [hermite(rows[:, c], state.counts[c]) for c in range(rows.shape[1])]
-                        frames = [output_parts(job.target_layout, r, curves=curves) for r in range(rows.shape[0])]
+                        curves = fitted_curves(rows, state.knots)
+                        frames = [output_parts(job.target_layout, r, curves=curves, knots=state.knots)
+                                  for r in range(rows.shape[0])]
                     else:
                         frames = [output_parts(job.target_layout, r, polygons=rows) for r in range(rows.shape[0])]
                     for r, parts in enumerate(frames):

@@ -5,14 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .core.curves import hermite, segments_for
+from .core.curves import Knots, drawn_knots, even_knots, fit, plan
 from .io import motion
 from .io.provenance import capture_digest, output_digest
 from .io.svgout import OutPart
 from .pipeline import BATCH, Job, StageRegistry, output_steps, settings, split_capture
 
 
-def output_parts(layout, frame: int, polygons=None, curves: list | None = None) -> list[OutPart]:
+def output_parts(layout, frame: int, polygons=None, curves: list | None = None,
+                 knots: list | None = None) -> list[OutPart]:
     """The target parts of one output frame, holes turned back and open paths cut open.
 
     Parameters
@@ -24,11 +25,13 @@ def output_parts(layout, frame: int, polygons=None, curves: list | None = None) 
         Sampled target contours (written as polygons).
     curves : list over the C contours of complex ndarrays (F, S, 4), optional
         Bézier control points; used when given.
+    knots : list over the C contours of Knots, optional
+        The curves' knots: each part then has its ``sodipodi:nodetypes``.
     """
     parts = []
     c = 0
     for part in layout:
-        contours = []
+        contours, types = [], []
         for is_closed, flip in zip(part.closed, part.reversed):
             if curves is None:
                 z = polygons[frame, c]
@@ -42,10 +45,22 @@ def output_parts(layout, frame: int, polygons=None, curves: list | None = None) 
                     z = z[: z.shape[0] // 2]
                 elif flip:
                     z = z[::-1, ::-1]
+                if knots is not None:
+                    types.append(_nodetypes(knots[c].letters, is_closed, flip))
             contours.append(z)
             c += 1
-        parts.append(OutPart(part.label, tuple(contours), part.style, part.closed))
+        parts.append(OutPart(part.label, tuple(contours), part.style, part.closed, nodetypes="".join(types)))
     return parts
+
+
+def _nodetypes(letters: str, closed: bool, flip: bool) -> str:
+    """Inkscape's node types of one subpath (a letter per node of its path data; a closed
+    subpath ends on its first node again and repeats its letter), from its knots' letters."""
+    if not closed:  # the way out: the knots up to the turn back at 1/2
+        return letters[: len(letters) // 2 + 1]
+    if flip:  # run backwards from the same start
+        letters = letters[0] + letters[:0:-1]
+    return letters + letters[0]
 
 
 def planning_registry(spec, registry: StageRegistry | None = None) -> StageRegistry:
@@ -87,25 +102,42 @@ def motion_of(job: Job, registry: StageRegistry | None = None) -> motion.Motion:
                          if job.target_desc is not None else job.frame_desc.shape[-1])
 
 
-def segment_counts(desc: np.ndarray, tolerance: float, at_least: list[int] | None = None) -> list[int]:
-    """Bézier segments per target contour for a batch of frames (F, C, N): the least count,
-    not below what earlier batches needed, within ``tolerance`` for every frame. One count per
-    contour for the whole sequence: every keyframe of an animated ``d`` has the same commands."""
-    at_least = at_least or [0] * desc.shape[1]
-    return [segments_for(desc[:, c], tolerance, at_least[c]) for c in range(desc.shape[1])]
+def first_knots(job: Job, corner: float) -> list[Knots]:
+    """Each target contour's knots before any fitting: at the nodes drawn in the target keys
+    (see :func:`svgretarget.core.curves.drawn_knots`; ``corner`` in degrees), or four even ones
+    where the keys' nodes are not known (targets not read from path data)."""
+    closed = [c for part in job.target_layout for c in part.closed]
+    nodes, shifts = job.target_nodes, job.target_shifts
+    n = job.target_desc.shape[-1] if job.target_desc is not None else job.result_desc.shape[-1]
+    if nodes is None or shifts is None:
+        return [even_knots(4, not c) for c in closed]
+    return [drawn_knots([key[c] for key in nodes], np.asarray(shifts)[:, c], n, corner, not is_closed)
+            for c, is_closed in enumerate(closed)]
+
+
+def plan_knots(desc: np.ndarray, tolerance: float, knots: list[Knots]) -> list[Knots]:
+    """Each target contour's knots after a batch of frames (F, C, N): ``knots`` with segments
+    split where the Béziers of any frame deviate by more than ``tolerance``. One set per contour
+    for the whole sequence: every keyframe of an animated ``d`` has the same commands."""
+    return [plan(desc[:, c], knots[c], tolerance) for c in range(desc.shape[1])]
+
+
+def fitted_curves(desc: np.ndarray, knots: list[Knots]) -> list[np.ndarray]:
+    """Bézier control points (F, S, 4) of each contour of frames (F, C, N) between its knots."""
+    return [fit(desc[:, c], knots[c])[0] for c in range(desc.shape[1])]
 
 
 def output_frames(job: Job, config) -> list[list[OutPart]]:
     """Every output frame's parts of a whole job, as the write stage's options say (``config``, a
-    ``WriteConfig``: Béziers or polygons, and their tolerance), with the segment counts the write
+    ``WriteConfig``: Béziers or polygons, their tolerance and corners), with the knots the write
     stage would choose."""
     if config.curves != "bezier":
         return [output_parts(job.target_layout, i, polygons=job.result) for i in range(job.result.shape[0])]
-    counts = None
+    knots = first_knots(job, config.corner)
     for start in range(0, job.result_desc.shape[0], BATCH):
-        counts = segment_counts(job.result_desc[start:start + BATCH], config.tolerance, counts)
-    curves = [hermite(job.result_desc[:, c], counts[c]) for c in range(len(counts))]
-    return [output_parts(job.target_layout, i, curves=curves) for i in range(job.result_desc.shape[0])]
+        knots = plan_knots(job.result_desc[start:start + BATCH], config.tolerance, knots)
+    curves = fitted_curves(job.result_desc, knots)
+    return [output_parts(job.target_layout, i, curves=curves, knots=knots) for i in range(job.result_desc.shape[0])]
 
 
 def output_digest_of(job: Job, registry: StageRegistry | None = None) -> str:

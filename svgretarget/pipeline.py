@@ -63,6 +63,8 @@ class Job:
     frame_samples: Any = None  # complex (F, P, N); the register stage replaces them by frame_desc
     target_samples: Any = None  # complex (K, P, N): every target contour in each key
     target_layout: tuple = ()  # PartLayout per target part
+    target_nodes: Any = None  # per key, per target contour: (u, turn) of the drawn nodes, or None (see sample)
+    target_shifts: Any = None  # (K, P) samples each target key was shifted by to register it
     source_desc: Any = None  # registered source key descriptors (K, P, N)
     frame_desc: Any = None  # frame descriptors (F, P, N)
     target_desc: Any = None  # registered target key descriptors (K, P, N)

@@ -58,3 +58,35 @@ def test_jumper_never_stands_on_its_head(tmp_path, root):
     assert len(turn) == 36 and np.abs(turn).max() < 30, turn.round(0)
     weights = np.array([f["weights"][0] for f in frames])
     assert weights.min() >= -0.25 - 1e-9  # the trust region: no pose fitted by wild extrapolation
+
+
+def test_frog_rabbit_paths_are_as_light_as_the_keys(tmp_path, root):
+    # the rabbit's body has 48 nodes in each key; with equal segments it came out with 192
+    import re
+
+    from defusedxml import ElementTree as ET
+
+    from svgretarget.cli import app
+    from svgretarget.io.pathdata import parse
+
+    dst = tmp_path / "frog_rabbit"
+    shutil.copytree(os.path.join(root, "examples", "frog_rabbit"), dst, ignore=shutil.ignore_patterns("out"))
+    res = CliRunner().invoke(app, ["run", str(dst / "job.yaml")])
+    assert res.exit_code == 0, res.output
+    svg = "{http://www.w3.org/2000/svg}"
+    sodipodi = "{http://sodipodi.sourceforge.net/DTD/sodipodi-0.dtd}nodetypes"
+    layered = ET.parse(str(dst / "out" / "layered.svg")).getroot()
+    paths = list(layered.iter(svg + "path"))
+    assert paths
+    for p in paths:
+        # a letter per node of the path data (a closed subpath ends on its first node again)
+        nodes = sum(len(segs) + 1 for segs, _ in parse(p.get("d")))
+        types = p.get(sodipodi)
+        assert types and set(types) <= set("cs") and len(types) == nodes, (p.get("id"), types)
+        if p.get("id").startswith("body-"):
+            assert nodes - 1 <= 1.5 * 48
+    # every frame of the animation has the same commands, so that d interpolates
+    anim = ET.parse(str(dst / "out" / "animation.svg")).getroot()
+    for a in anim.iter(svg + "animate"):
+        shapes = {re.sub(r"[^A-Za-z]", "", v) for v in a.get("values").split(";")}
+        assert len(shapes) == 1

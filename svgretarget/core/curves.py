@@ -1,17 +1,24 @@
 """Cubic Béziers from band-limited contours.
 
-A contour's Fourier series gives exact positions and tangents at any parameter, so each segment
-is the cubic Hermite interpolant between two parameters: end points on the curve, end tangents
-the series' own. The number of equal segments is the least, from a fixed ladder, whose worst
-deviation (over every contour given) is within a tolerance; every contour of a batch then has
-the same command structure, as an animation of ``d`` needs.
+A contour's Fourier series gives exact positions and tangents at any parameter. The segments
+run between knots, parameters shared by every frame of a part (an animation of ``d`` needs the
+same commands at every frame): the parameters of the nodes the artist drew in the target keys
+(:func:`drawn_knots`), and more where the fit is not within a tolerance (:func:`plan`). Each
+segment's ends are on the series at its knots; its handles are fitted by least squares to the
+samples between them (:func:`fit`): along the series' tangent at a smooth knot, so that both
+segments meeting there share its direction (G1), and free at a cusp (a corner of the keys).
+
+The older construction, equal cubic Hermite segments (:func:`hermite`) of a count from a fixed
+ladder (:func:`segments_for`), serves as a reference.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from .fourier import frequencies
+from .fourier import contour, frequencies
 
 #: Segment counts tried, in order (all even, so an out-and-back open path cuts at a knot).
 LADDER = (4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256)
@@ -99,3 +106,279 @@ def segments_for(a: np.ndarray, tolerance: float, at_least: int = 0) -> int:
         if s >= at_least and np.all(deviation(flat, s) <= tolerance):
             return s
     return LADDER[-1]
+
+
+@dataclass(frozen=True)
+class Knots:
+    """Where one contour's segments end, the same for every frame: ``u`` (S,) sorted parameters
+    in turns in ``[0, 1)``, ``cusp`` (S,) bool, whether the segments meeting there may turn.
+    An open path (traced out and back) has knots at 0 and 1/2 and mirrored ones between."""
+
+    u: np.ndarray
+    cusp: np.ndarray
+    open: bool = False
+
+    @property
+    def letters(self) -> str:
+        """``sodipodi:nodetypes`` of the knots in order: ``c`` a cusp, ``s`` a smooth node."""
+        return "".join("c" if c else "s" for c in self.cusp)
+
+
+def _knots(u: np.ndarray, cusp: np.ndarray, is_open: bool) -> Knots:
+    """Knots sorted and without repeats (a cusp wins); an open path's made symmetric about 1/2."""
+    u = np.mod(np.asarray(u, dtype=float), 1.0)
+    cusp = np.asarray(cusp, dtype=bool)
+    if is_open:  # the first half, mirrored; the ends are corners
+        half = (u > 1e-9) & (u < 0.5 - 1e-9)
+        h, hc = u[half], cusp[half]
+        u = np.concatenate([[0.0, 0.5], h, 1.0 - h])
+        cusp = np.concatenate([[True, True], hc, hc])
+    order = np.lexsort((~cusp, u))
+    u, cusp = u[order], cusp[order]
+    keep = np.concatenate([[True], np.diff(u) > 1e-9])
+    if u.size > 1 and 1.0 - u[-1] + u[0] <= 1e-9:
+        keep[-1] = False
+        cusp[0] |= cusp[-1]
+    # a repeat takes the cusp of its first (the lexsort put cusps first)
+    return Knots(u[keep], cusp[keep], is_open)
+
+
+def even_knots(segments: int = 4, is_open: bool = False) -> Knots:
+    """``segments`` equal segments, smooth knots (an open path's ends are cusps)."""
+    u = np.arange(segments) / segments
+    return _knots(u, np.zeros(segments, dtype=bool), is_open)
+
+
+def _circular(d: np.ndarray) -> np.ndarray:
+    return (d + 0.5) % 1.0 - 0.5
+
+
+def drawn_knots(nodes, shifts, samples: int, corner: float, is_open: bool = False) -> Knots:
+    """Knots at the nodes the artist drew, in the registered keys' shared parametrisation.
+
+    Parameters
+    ----------
+    nodes : sequence over the K keys of ``(u, turn)``
+        The drawn nodes' parameters on each key's sampled contour (turns) and the turn of the
+        tangent at each (degrees), as the ``sample`` stage gives them.
+    shifts : ndarray (K,)
+        Samples each key was shifted by to register it (``register``): a node at ``u`` is at
+        ``u - shift / samples`` on the registered key.
+    corner : float
+        A node whose tangent turns by more than this (degrees) is a cusp.
+
+    The keys' nodes are averaged when every key has as many as the first, in the same order
+    (each key's nearest the first's, every one within half the first's least spacing); else the
+    first key's are the knots. A node is a cusp when it is one in any key averaged.
+    """
+    keys = [(np.mod(np.asarray(u, dtype=float) - m / samples, 1.0), np.asarray(t, dtype=float) > corner)
+            for (u, t), m in zip(nodes, shifts)]
+    ref, ref_cusp = keys[0]
+    if ref.size == 0:
+        return even_knots(4, is_open)
+    order = np.argsort(ref, kind="stable")
+    ref, ref_cusp = ref[order], ref_cusp[order]
+    gap = np.min(np.diff(np.append(ref, ref[0] + 1.0))) if ref.size > 1 else 1.0
+    offsets, cusp = [np.zeros_like(ref)], ref_cusp.copy()
+    for u, c in keys[1:]:
+        if u.size != ref.size:
+            continue
+        o = np.argsort(u, kind="stable")
+        u, c = u[o], c[o]
+        # the rotation of this key's nodes that lies nearest the reference's
+        rolls = np.stack([_circular(np.roll(u, -r) - ref) for r in range(u.size)])
+        r = int(np.argmin(np.sum(rolls**2, axis=1)))
+        if np.max(np.abs(rolls[r])) < gap / 2:
+            offsets.append(rolls[r])
+            cusp |= np.roll(c, -r)
+    u = ref + np.mean(offsets, axis=0)
+    return _knots(u, cusp, is_open)
+
+
+def _segments(knots: Knots, samples: int):
+    """Per segment its start knot, its span in turns, and the samples (indices and local
+    parameters, padded; ``mask`` says which are real) that lie in it."""
+    u = knots.u
+    s = u.size
+    h = np.mod(np.roll(u, -1) - u, 1.0)
+    if s == 1:
+        h = np.ones(1)
+    us = np.arange(samples) / samples
+    seg = (np.searchsorted(u, us, side="right") - 1) % s
+    tau = np.mod(us - u[seg], 1.0) / h[seg]
+    counts = np.bincount(seg, minlength=s)
+    q = max(1, int(counts.max()))
+    order = np.argsort(seg, kind="stable")
+    slot = np.arange(samples) - np.repeat(np.cumsum(counts) - counts, counts)
+    idx = np.zeros((s, q), dtype=int)
+    tq = np.zeros((s, q))
+    mask = np.zeros((s, q), dtype=bool)
+    idx[seg[order], slot] = order
+    tq[seg[order], slot] = tau[order]
+    mask[seg[order], slot] = True
+    return h, idx, tq, mask
+
+
+def _basis(t: np.ndarray) -> np.ndarray:
+    """Bernstein cubic basis, shape ``t.shape + (4,)``."""
+    m = 1 - t
+    return np.stack([m**3, 3 * t * m**2, 3 * t**2 * m, t**3], axis=-1)
+
+
+def fit(a: np.ndarray, knots: Knots, reparametrise: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """Cubic Béziers between ``knots`` fitted to each contour's samples.
+
+    Segment ``i`` runs from the series at ``u[i]`` to the series at ``u[i + 1]``. Its handles
+    are fitted by least squares to the contour's samples between the two (``N`` per contour, at
+    ``u = j / N``): at a smooth knot along the series' tangent there, with a length of their
+    own, at a cusp in any direction. Each sample's parameter on the Bézier is then moved to the
+    nearest point (a Newton step) and the handles fitted again, ``reparametrise`` times. A
+    segment with too few samples to fit keeps the cubic Hermite handles (a small ridge term).
+
+    Parameters
+    ----------
+    a : complex ndarray, shape (..., N)
+        Descriptors.
+    knots : Knots
+
+    Returns
+    -------
+    ctrl : complex ndarray, shape (..., S, 4)
+    deviation : ndarray, shape (..., S)
+        Largest distance from a sample in each segment to its Bézier (nearest point, after one
+        more Newton step); 0 for a segment without samples.
+    """
+    a = np.asarray(a, dtype=complex)
+    lead, n = a.shape[:-1], a.shape[-1]
+    a = a.reshape(-1, n)
+    h, idx, tq, mask = _segments(knots, n)
+    z = contour(a, n)[:, idx]  # (F, S, Q)
+    zk, dzk = evaluate(a, knots.u)  # (F, S)
+    p0, p3 = zk, np.roll(zk, -1, axis=-1)
+    d0, d3 = dzk, np.roll(dzk, -1, axis=-1)
+    chord = p3 - p0
+    t0 = _unit(d0, chord)
+    t3 = _unit(d3, chord)
+    free0 = knots.cusp
+    free3 = np.roll(knots.cusp, -1)
+    zero = np.zeros(p0.shape)
+    hermite_x = np.stack([np.abs(d0) * h / 3, zero, np.abs(d3) * h / 3, zero], axis=-1)  # (F, S, 4)
+    tau = tq  # (S, Q) on the first pass, the same for every frame; then (F, S, Q)
+    tangent = None
+    w = mask.astype(float)
+    rho = t0 * np.conj(t3)  # (F, S): the turn between the two ends' tangents
+    fixed0, fixed3 = ~free0, ~free3
+    for step in range(reparametrise + 1):
+        b = _basis(tau) * w[..., None]  # (..., S, Q, 4)
+        b1, b2 = b[..., 1], b[..., 2]
+        y = z * w - (b[..., 0] + b1) * p0[..., None] - (b2 + b[..., 3]) * p3[..., None]
+        if step == 0:
+            # the normal equations of the handles x = (a, b, c, d), P1 = P0 + t0 (a + ib) and
+            # P2 = P3 - t3 (c + id), from the sums of the basis alone (the tangents are unit)
+            s11, s12, s22 = (np.broadcast_to(v, p0.shape) for v in
+                             (np.sum(b1 * b1, -1), np.sum(b1 * b2, -1), np.sum(b2 * b2, -1)))
+            g = np.zeros(p0.shape + (4, 4))
+            g[..., 0, 0] = g[..., 1, 1] = s11
+            g[..., 2, 2] = g[..., 3, 3] = s22
+            g[..., 0, 2] = g[..., 2, 0] = g[..., 1, 3] = g[..., 3, 1] = -s12 * rho.real
+            g[..., 0, 3] = g[..., 3, 0] = -s12 * rho.imag
+            g[..., 1, 2] = g[..., 2, 1] = s12 * rho.imag
+            e1, e2 = np.conj(t0) * np.sum(b1 * y, -1), np.conj(t3) * np.sum(b2 * y, -1)
+            r = np.stack([e1.real, e1.imag, -e2.real, -e2.imag], axis=-1)
+        else:
+            # then the distance along the Bézier's normal at each sample's nearest point counts,
+            # the distance along it only a little (squared distance minimisation): the samples
+            # may slide along the curve, as the nearest point does
+            turn = np.conj(tangent)
+            cols = np.stack([b1 * t0[..., None], 1j * b1 * t0[..., None], -b2 * t3[..., None],
+                             -1j * b2 * t3[..., None]], axis=-1) * turn[..., None]
+            yt = y * turn
+            cr, ci = cols.real * SLIDE, cols.imag
+            g = np.einsum("fsqi,fsqj->fsij", cr, cr) + np.einsum("fsqi,fsqj->fsij", ci, ci)
+            r = np.einsum("fsqi,fsq->fsi", cr, yt.real * SLIDE) + np.einsum("fsqi,fsq->fsi", ci, yt.imag)
+            s11, s22 = g[..., 0, 0], g[..., 2, 2]
+        lam = 1e-4 * (s11 + s22) / 2 + 1e-12
+        g = g + lam[..., None, None] * np.eye(4)
+        r = r + lam[..., None] * hermite_x
+        for j, fixed in ((1, fixed0), (3, fixed3)):  # a smooth end's handle stays on the tangent
+            g[:, fixed, j, :] = 0.0
+            g[:, fixed, :, j] = 0.0
+            g[:, fixed, j, j] = 1.0
+            r[:, fixed, j] = 0.0
+        x = np.linalg.solve(g, r[..., None])[..., 0]
+        x[..., 0] = np.where(free0, x[..., 0], np.maximum(x[..., 0], 0.0))  # no handle turned back
+        x[..., 2] = np.where(free3, x[..., 2], np.maximum(x[..., 2], 0.0))
+        p1 = p0 + t0 * (x[..., 0] + 1j * x[..., 1])
+        p2 = p3 - t3 * (x[..., 2] + 1j * x[..., 3])
+        ctrl = np.stack([p0, p1, p2, p3], axis=-1)
+        tau, tangent = _nearest(ctrl, z, tau)
+    bz = np.einsum("fsqk,fsk->fsq", _basis(tau), ctrl)
+    dev = np.max(np.abs(bz - z) * w, axis=-1)
+    return ctrl.reshape(lead + ctrl.shape[1:]), dev.reshape(lead + dev.shape[1:])
+
+
+def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """``d / |d|``, or the fallback's direction where ``d`` vanishes."""
+    v = np.where(np.abs(d) > 1e-12 * (1 + np.abs(fallback)), d, fallback)
+    m = np.abs(v)
+    return np.where(m > 0, v / np.where(m > 0, m, 1.0), 1.0)
+
+
+def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """One Newton step of each parameter ``tau`` (F, S, Q) toward the point of the Bézier
+    ``ctrl`` (F, S, 4) nearest ``z``, kept in ``[0, 1]``; and the unit tangent there."""
+    c = ctrl[..., None, :]
+    for _ in range(NEWTON):
+        tau = _newton(c, z, tau)
+    m = 1 - tau
+    d1 = m**2 * (c[..., 1] - c[..., 0]) + 2 * tau * m * (c[..., 2] - c[..., 1]) + tau**2 * (c[..., 3] - c[..., 2])
+    return tau, _unit(d1, c[..., 3] - c[..., 0])
+
+
+def _newton(c, z, tau):
+    m = 1 - tau
+    p = m**3 * c[..., 0] + 3 * tau * m**2 * c[..., 1] + 3 * tau**2 * m * c[..., 2] + tau**3 * c[..., 3]
+    d1 = 3 * (m**2 * (c[..., 1] - c[..., 0]) + 2 * tau * m * (c[..., 2] - c[..., 1]) + tau**2 * (c[..., 3] - c[..., 2]))
+    d2 = 6 * (m * (c[..., 2] - 2 * c[..., 1] + c[..., 0]) + tau * (c[..., 3] - 2 * c[..., 2] + c[..., 1]))
+    e = p - z
+    num = (e * np.conj(d1)).real
+    den = np.abs(d1) ** 2 + (e * np.conj(d2)).real
+    step = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    return np.clip(tau - step, 0.0, 1.0)
+
+
+#: Newton steps toward each sample's nearest point on the Bézier, per refit.
+NEWTON = 2
+
+#: Weight of the distance along the curve against the distance across it, when :func:`fit` refits.
+SLIDE = 0.1
+
+#: Most segments :func:`plan` gives a contour.
+MAX_SEGMENTS = 1024
+
+
+def plan(a: np.ndarray, knots: Knots, tolerance: float, max_segments: int = MAX_SEGMENTS) -> Knots:
+    """``knots`` with more where the Béziers of :func:`fit` deviate from any contour of ``a``
+    (..., N) by more than ``tolerance``: each such segment is split in two at its middle
+    parameter (a smooth knot), the same for every contour, until all are within it, a segment
+    is shorter than a sample, or there are ``max_segments``."""
+    a = np.asarray(a, dtype=complex)
+    flat = a.reshape(-1, a.shape[-1])
+    n = flat.shape[-1]
+    while knots.u.size < max_segments:
+        _, dev = fit(flat, knots)
+        h = np.mod(np.roll(knots.u, -1) - knots.u, 1.0) if knots.u.size > 1 else np.ones(1)
+        bad = (dev.max(axis=0) > tolerance) & (h > 1.0 / n)
+        if knots.open:  # the way back mirrors the way out
+            bad &= knots.u < 0.5
+        if not bad.any():
+            break
+        mid = knots.u[bad] + h[bad] / 2
+        room = max_segments - knots.u.size
+        mid = mid[: room // 2 if knots.open else room]
+        if mid.size == 0:
+            break
+        knots = _knots(np.concatenate([knots.u, mid, 1.0 - mid if knots.open else mid[:0]]),
+                       np.concatenate([knots.cusp, np.zeros(mid.size * (2 if knots.open else 1), dtype=bool)]),
+                       knots.open)
+    return knots

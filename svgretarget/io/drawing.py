@@ -17,12 +17,15 @@ class Part:
     closed : tuple of bool
     style : tuple of (property, value) pairs, resolved with inheritance; ``stroke-width`` in root
         user units (scaled by the element's transforms)
+    nodes : tuple of svgretarget.io.pathdata.Nodes, per contour
+        The nodes the artist drew (empty when not known, e.g. a traced raster).
     """
 
     label: str
     contours: tuple
     closed: tuple
     style: tuple = ()
+    nodes: tuple = ()
 
 
 @dataclass(frozen=True)

@@ -61,7 +61,7 @@ def apply(m: np.ndarray, z: np.ndarray) -> np.ndarray:
         return (m[0, 0] * x + m[0, 1] * y + m[0, 2]) + 1j * (m[1, 0] * x + m[1, 1] * y + m[1, 2])
 
 
-def path_to_polylines(d: str, density: int = 1024) -> list[tuple[np.ndarray, bool]]:
+def path_to_polylines(d: str, density: int = 1024, nodes: bool = False) -> list[tuple]:
     """Dense polylines of each subpath of SVG path data.
 
     Parameters
@@ -71,6 +71,9 @@ def path_to_polylines(d: str, density: int = 1024) -> list[tuple[np.ndarray, boo
     density : int
         Samples for the whole path, spread over segments in proportion to their control-polygon
         length (at least 8 per curved segment).
+
+    nodes : bool
+        Give each subpath's nodes too (``(points, closed, pathdata.Nodes)``).
 
     Returns
     -------
@@ -84,7 +87,7 @@ def path_to_polylines(d: str, density: int = 1024) -> list[tuple[np.ndarray, boo
         raise InputError(f"path data {d[:40]!r} has NaN or infinite numbers")
     try:
         with np.errstate(all="ignore"):
-            return polylines(d, density)
+            return polylines(d, density, nodes)
     except InputError:
         raise
     except (ValueError, OverflowError, ZeroDivisionError) as exc:

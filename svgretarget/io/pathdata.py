@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 import warnings
+from dataclasses import dataclass
 
 import sys
 
@@ -138,9 +139,11 @@ def _arc_length(arc: Arc) -> float:
     return float(np.sum(np.abs(np.diff(_arc_points(arc, np.linspace(0.0, 1.0, 17))))))
 
 
-def _sample(segs: list, density: int) -> np.ndarray:
+def _sample(segs: list, density: int, nodes: bool = False):
     """Every sample of one subpath, without its end point: a line gives its start, a curve
-    ``count`` points at t = j / count, its count in proportion to its length (at least 8)."""
+    ``count`` points at t = j / count, its count in proportion to its length (at least 8).
+
+    With ``nodes``, also the subpath's nodes (see :func:`polylines`)."""
     rows = []  # cubic control points; lines and quadratics exactly as cubics
     curve = []
     quads, arcs = {}, []
@@ -175,22 +178,64 @@ def _sample(segs: list, density: int) -> np.ndarray:
     for j in arcs:
         at = seg == j
         z[at] = _arc_points(segs[j], t[at])
-    return z
+    if not nodes:
+        return z
+    return z, _nodes(segs, ctrl, arcs, np.cumsum(counts) - counts, lengths)
 
 
-def polylines(d: str, density: int = 1024) -> list[tuple[np.ndarray, bool]]:
+def _ends(ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end tangents of cubics (S, 4): the first control point apart from each end."""
+    start = np.where(ctrl[:, 1] != ctrl[:, 0], ctrl[:, 1], np.where(ctrl[:, 2] != ctrl[:, 0], ctrl[:, 2], ctrl[:, 3]))
+    end = np.where(ctrl[:, 2] != ctrl[:, 3], ctrl[:, 2], np.where(ctrl[:, 1] != ctrl[:, 3], ctrl[:, 1], ctrl[:, 0]))
+    return start - ctrl[:, 0], ctrl[:, 3] - end
+
+
+def _nodes(segs: list, ctrl: np.ndarray, arcs: list, starts: np.ndarray, lengths: np.ndarray):
+    """The index in the polyline of each segment's start, and the turn of the tangent there
+    (degrees, between the end of the segment before, the last for the first, and the start of
+    this one). Segments of no length leave no node."""
+    t0, t1 = _ends(ctrl)
+    for j in arcs:
+        eps = 1e-6
+        p = _arc_points(segs[j], np.array([0.0, eps, 1.0 - eps, 1.0]))
+        t0[j], t1[j] = p[1] - p[0], p[3] - p[2]
+    keep = np.flatnonzero(lengths > 0)
+    if keep.size == 0:
+        return np.zeros(0, dtype=int), np.zeros(0)
+    t0, t1 = t0[keep], t1[keep]
+    before = np.roll(t1, 1)
+    return starts[keep], np.degrees(np.abs(np.angle(t0 * np.conj(before))))
+
+
+def polylines(d: str, density: int = 1024, nodes: bool = False) -> list[tuple]:
     """Dense polylines of each subpath: ``(points (M,), closed)``; see :func:`parse`.
 
     Curved segments get samples in proportion to their control-polygon length (at least 8);
     a closed subpath's points do not repeat its start at the end.
+
+    With ``nodes``, each subpath comes as ``(points, closed, Nodes)``: where the artist's nodes
+    (the segment ends) are in the points, and how sharply the tangent turns at each.
     """
     out = []
     for segs in _subpaths(d):
-        z = _sample(segs, density)
+        z, (index, turn) = _sample(segs, density, nodes=True)  # the nodes cost next to nothing
         if not np.all(np.isfinite(z)):
             raise InputError("path data gives NaN or infinite coordinates")
         closed = _closes(segs, float(np.max(np.abs(z))))
         if not closed:
             z = np.append(z, segs[-1].end)
-        out.append((z, closed))
+            turn = turn.copy()
+            turn[0] = 180.0
+            index, turn = np.append(index, z.shape[0] - 1), np.append(turn, 180.0)
+        out.append((z, closed, Nodes(index, turn)) if nodes else (z, closed))
     return out
+
+
+@dataclass(frozen=True)
+class Nodes:
+    """The nodes of one subpath, as drawn: ``index`` (int array) of each in the subpath's dense
+    polyline, ``turn`` the angle in degrees between the tangents into and out of it (0 where the
+    path runs on smoothly; 180 at the ends of an open subpath)."""
+
+    index: np.ndarray
+    turn: np.ndarray

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
 import re
@@ -26,12 +27,12 @@ class OutPart:
     style: tuple = ()
     closed: tuple = ()  # per contour; empty means all closed
     d: str = ""  # the path data, when already formatted (see :func:`with_path_data`)
+    nodetypes: str = ""  # Inkscape's sodipodi:nodetypes of the path data (Béziers), for the layered file
 
 
 def with_path_data(parts: list[OutPart], precision: int) -> list[OutPart]:
     """The parts with their path data formatted once, for outputs that share them."""
-    return [OutPart(p.label, p.contours, p.style, p.closed, path_data(p.contours, precision, p.closed))
-            for p in parts]
+    return [dataclasses.replace(p, d=path_data(p.contours, precision, p.closed)) for p in parts]
 
 
 def _num(v: float, precision: int) -> str:
@@ -152,6 +153,8 @@ def _path(dwg, part: OutPart, d: str, id_: str, label: bool = False):
     el = dwg.path(d=d, id=id_)
     if label:  # ids must be unique per file; Inkscape's Objects panel shows the part's name
         el.attribs["inkscape:label"] = part.label
+        if part.nodetypes:  # Inkscape's node tool shows cusp and smooth nodes as such
+            el.attribs["sodipodi:nodetypes"] = part.nodetypes
     el.attribs.update(dict(part.style))
     return el
 
@@ -197,6 +200,7 @@ def frame_svg(page: Page, parts: list[OutPart], precision: int = 3, meta: str | 
 
 
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+SODIPODI_NS = "http://sodipodi.sourceforge.net/DTD/sodipodi-0.dtd"
 
 
 class LayerTemplate:
@@ -231,7 +235,8 @@ def layered_frame(parts: list[OutPart], label: str, index: int, precision: int =
 
 def layered_shell(page: Page, meta: str | None = None) -> tuple[str, str]:
     """The layered file around its layers: ``(text before, text after)``."""
-    head, _, tail = _pieces(_text(_drawing(page, {"xmlns:inkscape": INKSCAPE_NS}), meta, _slot(0)))
+    head, _, tail = _pieces(_text(_drawing(page, {"xmlns:inkscape": INKSCAPE_NS, "xmlns:sodipodi": SODIPODI_NS}),
+                                  meta, _slot(0)))
     return head, tail
 
 

@@ -360,16 +360,17 @@ class _Reader:
         try:
             polylines = self._polylines.get(d)
             if polylines is None:  # an element drawn by several <use>s is sampled once
-                polylines = self._polylines[d] = path_to_polylines(d)
+                polylines = self._polylines[d] = path_to_polylines(d, nodes=True)
         except InputError as exc:
             raise InputError(f"{self.path}: {where}, part {label!r}: {exc}") from None
-        contours, closed = [], []
-        for z, is_closed in polylines:
+        contours, closed, nodes = [], [], []
+        for z, is_closed, drawn in polylines:
             z = apply(m, z)
             if not np.all(np.isfinite(z)):
                 raise InputError(f"{self.path}: {where}, part {label!r}: NaN or infinite coordinates")
             contours.append(z)
             closed.append(is_closed and tag not in ("line", "polyline"))
+            nodes.append(drawn)
         if not contours:
             return
         if tag in _MARKABLE:
@@ -380,7 +381,7 @@ class _Reader:
         if width is not None:
             style["stroke-width"] = width
         out.append(Part(label, tuple(contours), tuple(closed),
-                        tuple((k, style[k]) for k in STYLE_PROPS if k in style)))
+                        tuple((k, style[k]) for k in STYLE_PROPS if k in style), tuple(nodes)))
 
     def stroke_width(self, style: dict, m, vp) -> str | None:
         """``stroke-width`` in root user units: in px, times the scale of the element's

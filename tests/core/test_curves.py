@@ -46,3 +46,94 @@ def test_segment_count_meets_tolerance(tol):
 def test_batch_shares_one_count():
     batch = np.stack([A, A * 2])
     assert segments_for(batch, 0.1) >= segments_for(A, 0.1)
+
+
+# --- knots at the artist's nodes (drawn_knots, plan, fit) ---------------------------------------
+
+from svgretarget.core.contour import resample  # noqa: E402
+from svgretarget.core.curves import Knots, drawn_knots, even_knots, fit, plan  # noqa: E402
+from svgretarget.io.pathdata import polylines  # noqa: E402
+from svgretarget.stages.sample import _node_params  # noqa: E402
+
+N = 256
+
+
+def _key(d: str):
+    """One key's samples and its nodes' parameters, as the sample stage makes them."""
+    (z, closed, nodes), = polylines(d, nodes=True)
+    u, turn = _node_params(z, z, closed, nodes)
+    return resample(z, N), (u, turn)
+
+
+def _handles_turn(ctrl: np.ndarray) -> np.ndarray:
+    """Angle (degrees) at each node between the incoming and the outgoing handle."""
+    into = ctrl[:, 3] - ctrl[:, 2]
+    out = np.roll(ctrl[:, 1] - ctrl[:, 0], -1)
+    return np.degrees(np.abs(np.angle(out * np.conj(into))))
+
+
+# a square of side 100 whose sides bulge out (each a cubic): four corners, four nodes
+CORNERS = np.array([0, 100, 100 + 100j, 100j])
+BULGED = ("M 0,0 C 30,-12 70,-12 100,0 C 112,30 112,70 100,100 C 70,112 30,112 0,100 "
+          "C -12,70 -12,30 0,0 Z")
+
+
+def test_rounded_sides_keep_their_corners_as_cusps():
+    z, nodes = _key(BULGED)
+    a = descriptors(z)
+    knots = plan(a[None], drawn_knots([nodes], [0.0], N, 25.0), 0.1)
+    ctrl, dev = fit(a[None], knots)
+    assert dev.max() <= 0.1
+    assert knots.u.size <= 1.5 * 4
+    # cusp exactly at the drawn corners (u of the nodes), smooth nodes everywhere else
+    assert np.allclose(knots.u[knots.cusp], nodes[0])
+    assert knots.cusp.sum() == 4
+    at = ctrl[0, knots.cusp, 0]
+    assert np.max(np.min(np.abs(at[:, None] - CORNERS[None]), axis=1)) < 1.0  # the band limit rounds by < 1 %
+    turn = _handles_turn(ctrl[0])  # node i + 1 is between segments i and i + 1
+    cusp_next = np.roll(knots.cusp, -1)
+    # the corners turn as drawn: between (12, -30) into (0, 0) and (30, -12) out of it, 46.4 deg
+    assert np.allclose(turn[cusp_next], np.degrees(np.arctan2(30, 12) - np.arctan2(12, 30)), atol=1.0)
+    assert np.all(turn[~cusp_next] < 1e-6)  # G1 at the smooth nodes
+
+
+def test_ellipse_nodes_are_all_smooth():
+    k = 0.5523 * np.array([60, 45])  # four quarters, as Inkscape draws an ellipse
+    d = (f"M 60,0 C 60,{k[1]} {k[0]},45 0,45 C {-k[0]},45 -60,{k[1]} -60,0 "
+         f"C -60,{-k[1]} {-k[0]},-45 0,-45 C {k[0]},-45 60,{-k[1]} 60,0 Z")
+    z, nodes = _key(d)
+    a = descriptors(z)
+    knots = plan(a[None], drawn_knots([nodes], [0.0], N, 25.0), 0.1)
+    ctrl, dev = fit(a[None], knots)
+    assert dev.max() <= 0.1 and knots.u.size <= 6
+    assert not knots.cusp.any() and knots.letters == "s" * knots.u.size
+    assert np.all(_handles_turn(ctrl[0]) < 1e-6)
+
+
+def test_plan_splits_until_within_tolerance_for_every_frame():
+    batch = np.stack([A, A * 1.5, np.conj(A[::-1])])  # three shapes, one knot set
+    start = even_knots(4)
+    knots = plan(batch, start, 0.05)
+    _, dev = fit(batch, knots)
+    assert dev.max() <= 0.05 < fit(batch, start)[1].max()
+    assert set(start.u) <= set(knots.u)
+
+
+def test_keys_nodes_are_averaged_in_the_registered_parametrisation():
+    u = np.array([0.0, 0.25, 0.5, 0.75])
+    turn = np.array([90.0, 0.0, 0.0, 0.0])
+    # the second key was drawn from another start and registered by a shift of 8 samples
+    other = (np.roll(u, 1) + 0.02 + 8 / N) % 1.0, np.roll(turn, 1)
+    knots = drawn_knots([(u, turn), other], [0.0, 8.0], N, 25.0)
+    assert np.allclose(knots.u, u + 0.01)
+    assert knots.letters == "csss"
+    # keys whose nodes do not pair take the first key's
+    odd = drawn_knots([(u, turn), (u[:3], turn[:3])], [0.0, 0.0], N, 25.0)
+    assert np.allclose(odd.u, u)
+
+
+def test_open_path_knots_mirror_about_the_turn_back():
+    knots = plan(A[None], even_knots(4, is_open=True), 0.1)
+    assert knots.open and 0.0 in knots.u and 0.5 in knots.u
+    assert np.allclose(np.sort((1.0 - knots.u) % 1.0), knots.u)
+    assert knots.cusp[knots.u == 0.0].all() and knots.cusp[knots.u == 0.5].all()

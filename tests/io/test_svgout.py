@@ -7,8 +7,8 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from svgretarget.io.svgout import (INKSCAPE_NS, OutPart, animation_svg, frame_svg, layered_svg, metadata,
-                                   with_path_data)
+from svgretarget.io.svgout import (INKSCAPE_NS, SODIPODI_NS, OutPart, animation_svg, frame_svg, layered_svg,
+                                   metadata, with_path_data)
 from svgretarget.io.svgread import Page
 
 import svgwrite
@@ -30,6 +30,8 @@ def _path(dwg, p, id_, label=False):
     el = dwg.path(d=p.d, id=id_)
     if label:
         el.attribs["inkscape:label"] = p.label
+        if p.nodetypes:
+            el.attribs["sodipodi:nodetypes"] = p.nodetypes
     for k, v in p.style:
         el.attribs[k] = v
     return el
@@ -49,6 +51,7 @@ def oracle_frame(page, parts, meta):
 def oracle_layered(page, frames, labels, meta):
     dwg = _drawing(page)
     dwg.attribs["xmlns:inkscape"] = INKSCAPE_NS
+    dwg.attribs["xmlns:sodipodi"] = SODIPODI_NS
     for i, (parts, label) in enumerate(zip(frames, labels)):
         g = dwg.g(id=f"frame-{i + 1:04d}")
         g.attribs["inkscape:groupmode"] = "layer"
