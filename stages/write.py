@@ -45,14 +45,38 @@ class _Pending:
     Béziers' knots so far (per contour)."""
 
     store: Any  # a temporary binary file of complex rows
+    fits: Any = None  # a temporary binary file of each batch's Béziers, per contour
     shape: tuple = ()  # of one frame's row
     rows: int = 0
     knots: list | None = None
+    batches: list = dataclasses.field(default_factory=list)  # (start, stop, [(offset, shape, knots)] per contour)
 
     def read(self, start: int, stop: int) -> np.ndarray:
         size = int(np.prod(self.shape))
         self.store.seek(start * size * np.dtype(complex).itemsize)
         return np.fromfile(self.store, dtype=complex, count=(stop - start) * size).reshape((-1,) + self.shape)
+
+    def keep_fits(self, start: int, curves: list, knots: list) -> None:
+        """Keep a batch's Béziers, fitted with ``knots``, for the write to take if the knots
+        are still those at the end."""
+        entries = []
+        for ctrl, k in zip(curves, knots):
+            self.fits.seek(0, os.SEEK_END)
+            entries.append((self.fits.tell(), ctrl.shape, k))
+            np.ascontiguousarray(ctrl, dtype=complex).tofile(self.fits)
+        self.batches.append((start, start + curves[0].shape[0], entries))
+
+    def curves(self, rows: np.ndarray, entries: list) -> list:
+        """A batch's Béziers with the final knots: as kept, or fitted again where knots were added
+        after it."""
+        out = []
+        for c, (offset, shape, knots) in enumerate(entries):
+            if knots is self.knots[c]:
+                self.fits.seek(offset)
+                out.append(np.fromfile(self.fits, dtype=complex, count=int(np.prod(shape))).reshape(shape))
+            else:
+                out.append(fitted_curves(rows[:, c:c + 1], self.knots[c:c + 1])[0])
+        return out
 
 
 class Write:
@@ -92,14 +116,15 @@ class Write:
         if (out.video or out.png) and out.side_by_side and job.spec.source is None:
             raise InputError("output.side_by_side: needs the source frames, which a saved motion does not hold; "
                              "run the whole job (svgretarget run) for side-by-side renders")
-        return _Pending(tempfile.TemporaryFile(prefix="svgretarget-"))
+        return _Pending(tempfile.TemporaryFile(prefix="svgretarget-"), tempfile.TemporaryFile(prefix="svgretarget-"))
 
     def add(self, state: _Pending, job: Job) -> None:
         """Keep a batch's retargeted rows (descriptors for Béziers, else the polygons)."""
         rows = job.result_desc if self.config.curves == "bezier" else job.result
         if self.config.curves == "bezier":
             knots = state.knots or first_knots(job, self.config.corner)
-            state.knots = plan_knots(rows, self.config.tolerance, knots)
+            state.knots, curves = plan_knots(rows, self.config.tolerance, knots)
+            state.keep_fits(state.rows, curves, state.knots)
         state.shape = rows.shape[1:]
         np.ascontiguousarray(rows, dtype=complex).tofile(state.store)
         state.rows += rows.shape[0]
@@ -110,6 +135,7 @@ class Write:
             return self._write(state, job)
         finally:
             state.store.close()
+            state.fits.close()
 
     def _write(self, state: _Pending, job: Job) -> Job:
         out = job.spec.output
@@ -175,10 +201,11 @@ class Write:
         pending: collections.deque = collections.deque()
         with ThreadPoolExecutor(1, thread_name_prefix="svgretarget-write") as pool:
             try:
-                for start in range(0, state.rows, BATCH):
-                    rows = state.read(start, min(start + BATCH, state.rows))
+                spans = state.batches or [(s, min(s + BATCH, state.rows), None) for s in range(0, state.rows, BATCH)]
+                for start, stop, entries in spans:
+                    rows = state.read(start, stop)
                     if self.config.curves == "bezier":
-                        curves = fitted_curves(rows, state.knots)
+                        curves = state.curves(rows, entries)
                         frames = [output_parts(job.target_layout, r, curves=curves, knots=state.knots)
                                   for r in range(rows.shape[0])]
                     else:

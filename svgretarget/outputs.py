@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .core.curves import Knots, drawn_knots, even_knots, fit, plan
+from .core.curves import Knots, drawn_knots, even_knots, fit, plan_fit
 from .io import motion
 from .io.provenance import capture_digest, output_digest
 from .io.svgout import OutPart
@@ -115,11 +115,13 @@ def first_knots(job: Job, corner: float) -> list[Knots]:
             for c, is_closed in enumerate(closed)]
 
 
-def plan_knots(desc: np.ndarray, tolerance: float, knots: list[Knots]) -> list[Knots]:
+def plan_knots(desc: np.ndarray, tolerance: float, knots: list[Knots]) -> tuple[list[Knots], list[np.ndarray]]:
     """Each target contour's knots after a batch of frames (F, C, N): ``knots`` with segments
-    split where the Béziers of any frame deviate by more than ``tolerance``. One set per contour
-    for the whole sequence: every keyframe of an animated ``d`` has the same commands."""
-    return [plan(desc[:, c], knots[c], tolerance) for c in range(desc.shape[1])]
+    split where the Béziers of any frame deviate by more than ``tolerance``; and the batch's
+    Béziers (F, S, 4) with them. One set of knots per contour for the whole sequence: every
+    keyframe of an animated ``d`` has the same commands."""
+    done = [plan_fit(desc[:, c], knots[c], tolerance) for c in range(desc.shape[1])]
+    return [k for k, _ in done], [ctrl for _, ctrl in done]
 
 
 def fitted_curves(desc: np.ndarray, knots: list[Knots]) -> list[np.ndarray]:
@@ -135,7 +137,7 @@ def output_frames(job: Job, config) -> list[list[OutPart]]:
         return [output_parts(job.target_layout, i, polygons=job.result) for i in range(job.result.shape[0])]
     knots = first_knots(job, config.corner)
     for start in range(0, job.result_desc.shape[0], BATCH):
-        knots = plan_knots(job.result_desc[start:start + BATCH], config.tolerance, knots)
+        knots, _ = plan_knots(job.result_desc[start:start + BATCH], config.tolerance, knots)
     curves = fitted_curves(job.result_desc, knots)
     return [output_parts(job.target_layout, i, curves=curves, knots=knots) for i in range(job.result_desc.shape[0])]
 

@@ -312,7 +312,8 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 4) -> tuple[np.ndarray
         p2 = p3 - t3 * (x[..., 2] + 1j * x[..., 3])
         ctrl = np.stack([p0, p1, p2, p3], axis=-1)
         tau, tangent = _nearest(ctrl, z, tau)
-    bz = np.einsum("fsqk,fsk->fsq", _basis(tau), ctrl)
+    k0, k1, k2, k3 = _power(ctrl)
+    bz = k0 + tau * (k1 + tau * (k2 + tau * k3))
     dev = np.max(np.abs(bz - z) * w, axis=-1)
     return ctrl.reshape(lead + ctrl.shape[1:]), dev.reshape(lead + dev.shape[1:])
 
@@ -324,31 +325,31 @@ def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     return np.where(m > 0, v / np.where(m > 0, m, 1.0), 1.0)
 
 
-def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> np.ndarray:
-    """One Newton step of each parameter ``tau`` (F, S, Q) toward the point of the Bézier
-    ``ctrl`` (F, S, 4) nearest ``z``, kept in ``[0, 1]``; and the unit tangent there."""
+def _power(ctrl: np.ndarray) -> tuple:
+    """Power-basis coefficients ``k0 + k1 t + k2 t^2 + k3 t^3`` of Béziers (..., 4), each (..., 1)."""
     c = ctrl[..., None, :]
+    c0, c1, c2, c3 = c[..., 0], c[..., 1], c[..., 2], c[..., 3]
+    return c0, 3 * (c1 - c0), 3 * (c2 - 2 * c1 + c0), c3 - 3 * c2 + 3 * c1 - c0
+
+
+def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:data:`NEWTON` Newton steps of each parameter ``tau`` (F, S, Q) toward the point of the
+    Bézier ``ctrl`` (F, S, 4) nearest ``z``, kept in ``[0, 1]``; and the unit tangent there."""
+    k0, k1, k2, k3 = _power(ctrl)
     for _ in range(NEWTON):
-        tau = _newton(c, z, tau)
-    m = 1 - tau
-    d1 = m**2 * (c[..., 1] - c[..., 0]) + 2 * tau * m * (c[..., 2] - c[..., 1]) + tau**2 * (c[..., 3] - c[..., 2])
-    return tau, _unit(d1, c[..., 3] - c[..., 0])
-
-
-def _newton(c, z, tau):
-    m = 1 - tau
-    p = m**3 * c[..., 0] + 3 * tau * m**2 * c[..., 1] + 3 * tau**2 * m * c[..., 2] + tau**3 * c[..., 3]
-    d1 = 3 * (m**2 * (c[..., 1] - c[..., 0]) + 2 * tau * m * (c[..., 2] - c[..., 1]) + tau**2 * (c[..., 3] - c[..., 2]))
-    d2 = 6 * (m * (c[..., 2] - 2 * c[..., 1] + c[..., 0]) + tau * (c[..., 3] - 2 * c[..., 2] + c[..., 1]))
-    e = p - z
-    num = (e * np.conj(d1)).real
-    den = np.abs(d1) ** 2 + (e * np.conj(d2)).real
-    step = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-    return np.clip(tau - step, 0.0, 1.0)
+        d2 = 2 * k2 + 6 * tau * k3
+        d1 = k1 + tau * (2 * k2 + 3 * tau * k3)
+        e = k0 + tau * (k1 + tau * (k2 + tau * k3)) - z
+        num = (e * np.conj(d1)).real
+        den = (d1 * np.conj(d1)).real + (e * np.conj(d2)).real
+        step = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+        tau = np.clip(tau - step, 0.0, 1.0)
+    d1 = k1 + tau * (2 * k2 + 3 * tau * k3)
+    return tau, _unit(d1, ctrl[..., None, 3] - ctrl[..., None, 0])
 
 
 #: Newton steps toward each sample's nearest point on the Bézier, per refit.
-NEWTON = 2
+NEWTON = 1
 
 #: Weight of the distance along the curve against the distance across it, when :func:`fit` refits.
 SLIDE = 0.1
@@ -362,11 +363,20 @@ def plan(a: np.ndarray, knots: Knots, tolerance: float, max_segments: int = MAX_
     (..., N) by more than ``tolerance``: each such segment is split in two at its middle
     parameter (a smooth knot), the same for every contour, until all are within it, a segment
     is shorter than a sample, or there are ``max_segments``."""
+    return plan_fit(a, knots, tolerance, max_segments)[0]
+
+
+def plan_fit(a: np.ndarray, knots: Knots, tolerance: float,
+             max_segments: int = MAX_SEGMENTS) -> tuple[Knots, np.ndarray]:
+    """:func:`plan`'s knots, and the control points (..., S, 4) that :func:`fit` gives ``a``
+    with them (the knots are the same object as ``knots`` when none was added)."""
     a = np.asarray(a, dtype=complex)
     flat = a.reshape(-1, a.shape[-1])
     n = flat.shape[-1]
-    while knots.u.size < max_segments:
-        _, dev = fit(flat, knots)
+    while True:
+        ctrl, dev = fit(flat, knots)
+        if knots.u.size >= max_segments:
+            break
         h = np.mod(np.roll(knots.u, -1) - knots.u, 1.0) if knots.u.size > 1 else np.ones(1)
         bad = (dev.max(axis=0) > tolerance) & (h > 1.0 / n)
         if knots.open:  # the way back mirrors the way out
@@ -381,4 +391,4 @@ def plan(a: np.ndarray, knots: Knots, tolerance: float, max_segments: int = MAX_
         knots = _knots(np.concatenate([knots.u, mid, 1.0 - mid if knots.open else mid[:0]]),
                        np.concatenate([knots.cusp, np.zeros(mid.size * (2 if knots.open else 1), dtype=bool)]),
                        knots.open)
-    return knots
+    return knots, ctrl.reshape(a.shape[:-1] + ctrl.shape[1:])
