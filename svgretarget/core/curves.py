@@ -293,9 +293,11 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 4) -> tuple[np.ndarray
             cols = np.stack([b1 * t0[..., None], 1j * b1 * t0[..., None], -b2 * t3[..., None],
                              -1j * b2 * t3[..., None]], axis=-1) * turn[..., None]
             yt = y * turn
-            cr, ci = cols.real * SLIDE, cols.imag
-            g = np.einsum("fsqi,fsqj->fsij", cr, cr) + np.einsum("fsqi,fsqj->fsij", ci, ci)
-            r = np.einsum("fsqi,fsq->fsi", cr, yt.real * SLIDE) + np.einsum("fsqi,fsq->fsi", ci, yt.imag)
+            design = np.concatenate([cols.real * SLIDE, cols.imag], axis=-2)  # (F, S, 2Q, 4)
+            target = np.concatenate([yt.real * SLIDE, yt.imag], axis=-1)[..., None]
+            across = np.swapaxes(design, -1, -2)
+            g = across @ design
+            r = (across @ target)[..., 0]
             s11, s22 = g[..., 0, 0], g[..., 2, 2]
         lam = 1e-4 * (s11 + s22) / 2 + 1e-12
         g = g + lam[..., None, None] * np.eye(4)
