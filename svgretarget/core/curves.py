@@ -225,7 +225,7 @@ def _basis(t: np.ndarray) -> np.ndarray:
     return np.stack([m**3, 3 * t * m**2, 3 * t**2 * m, t**3], axis=-1)
 
 
-def fit(a: np.ndarray, knots: Knots, reparametrise: int = 4) -> tuple[np.ndarray, np.ndarray]:
+def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray, np.ndarray]:
     """Cubic Béziers between ``knots`` fitted to each contour's samples.
 
     Segment ``i`` runs from the series at ``u[i]`` to the series at ``u[i + 1]``. Its handles
@@ -314,10 +314,15 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 4) -> tuple[np.ndarray
         p2 = p3 - t3 * (x[..., 2] + 1j * x[..., 3])
         ctrl = np.stack([p0, p1, p2, p3], axis=-1)
         tau, tangent = _nearest(ctrl, z, tau)
-    k0, k1, k2, k3 = _power(ctrl)
-    bz = k0 + tau * (k1 + tau * (k2 + tau * k3))
-    dev = np.max(np.abs(bz - z) * w, axis=-1)
-    return ctrl.reshape(lead + ctrl.shape[1:]), dev.reshape(lead + dev.shape[1:])
+        k0, k1, k2, k3 = _power(ctrl)
+        dev = np.max(np.abs(k0 + tau * (k1 + tau * (k2 + tau * k3)) - z) * w, axis=-1)
+        if step == 0:
+            best, best_dev = ctrl, dev
+        else:  # each segment of each frame keeps its best fit (a refit can also do worse)
+            better = dev < best_dev
+            best = np.where(better[..., None], ctrl, best)
+            best_dev = np.where(better, dev, best_dev)
+    return best.reshape(lead + best.shape[1:]), best_dev.reshape(lead + best_dev.shape[1:])
 
 
 def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -354,7 +359,7 @@ def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> tuple[np.ndarr
 NEWTON = 1
 
 #: Weight of the distance along the curve against the distance across it, when :func:`fit` refits.
-SLIDE = 0.1
+SLIDE = 0.03
 
 #: Most segments :func:`plan` gives a contour.
 MAX_SEGMENTS = 1024
