@@ -90,3 +90,47 @@ def test_frog_rabbit_paths_are_as_light_as_the_keys(tmp_path, root):
     for a in anim.iter(svg + "animate"):
         shapes = {re.sub(r"[^A-Za-z]", "", v) for v in a.get("values").split(";")}
         assert len(shapes) == 1
+
+
+def _bulged(cx, cy, w, h, b=0.12):
+    """A w x h box whose sides bulge out by b of their length: four corners, one cubic a side."""
+    x0, y0, x1, y1 = cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2
+    bw, bh = b * w, b * h
+    return (f"M {x0},{y0} C {x0 + 0.3 * w},{y0 - bh} {x0 + 0.7 * w},{y0 - bh} {x1},{y0} "
+            f"C {x1 + bw},{y0 + 0.3 * h} {x1 + bw},{y0 + 0.7 * h} {x1},{y1} "
+            f"C {x0 + 0.7 * w},{y1 + bh} {x0 + 0.3 * w},{y1 + bh} {x0},{y1} "
+            f"C {x0 - bw},{y0 + 0.7 * h} {x0 - bw},{y0 + 0.3 * h} {x0},{y0} Z")
+
+
+def test_corners_the_artist_drew_stay_cusps_in_the_layered_file(hop):
+    # the hop's motion on a target whose body has four corners and curved sides in every key
+    import numpy as np
+    from defusedxml import ElementTree as ET
+
+    from svgretarget.cli import app
+    from svgretarget.io.pathdata import parse
+    from svgretarget.testing import layered_svg
+
+    # squares, so that a corner is at the same fraction of the outline in every key (the keys are
+    # blended at equal arc-length parameters: corners at other fractions would blend into two)
+    keys = [("rest", [("body", _bulged(220, 200, 80, 80))]), ("squash", [("body", _bulged(225, 210, 100, 100, 0.06))]),
+            ("stretch", [("body", _bulged(215, 185, 64, 64, 0.16))])]
+    (hop / "target_keys.svg").write_text(layered_svg(keys))
+    job = (hop / "job.yaml").read_text().replace("  animation: out/animation.svg", "  layered: out/layered.svg")
+    (hop / "job.yaml").write_text(job)
+    res = CliRunner().invoke(app, ["run", str(hop / "job.yaml")])
+    assert res.exit_code == 0, res.output
+    svg = "{http://www.w3.org/2000/svg}"
+    sodipodi = "{http://sodipodi.sourceforge.net/DTD/sodipodi-0.dtd}nodetypes"
+    paths = list(ET.parse(str(hop / "out" / "layered.svg")).getroot().iter(svg + "path"))
+    assert len(paths) == len(read_layers(str(hop / "source_frames.svg")).layers)
+    for p in paths:
+        (segs, closed), = parse(p.get("d"))
+        types = p.get(sodipodi)
+        assert closed and len(types) == len(segs) + 1 and types[-1] == types[0]
+        assert types.count("c") - (types[0] == "c") == 4 and len(segs) <= 1.5 * 4, types
+        ctrl = np.array([pts for _, pts in segs])
+        into, out = ctrl[:, 3] - ctrl[:, 2], np.roll(ctrl[:, 1] - ctrl[:, 0], -1)
+        turn = np.degrees(np.abs(np.angle(out * np.conj(into))))  # at the node after each segment
+        cusp = np.array([t == "c" for t in types[1:]])
+        assert np.all(turn[cusp] > 20) and np.all(turn[~cusp] < 0.5), (types, turn.round(1))
