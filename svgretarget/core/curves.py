@@ -219,12 +219,6 @@ def _segments(knots: Knots, samples: int):
     return h, idx, tq, mask
 
 
-def _basis(t: np.ndarray) -> np.ndarray:
-    """Bernstein cubic basis, shape ``t.shape + (4,)``."""
-    m = 1 - t
-    return np.stack([m**3, 3 * t * m**2, 3 * t**2 * m, t**3], axis=-1)
-
-
 def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray, np.ndarray]:
     """Cubic Béziers between ``knots`` fitted to each contour's samples.
 
@@ -269,9 +263,9 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
     rho = t0 * np.conj(t3)  # (F, S): the turn between the two ends' tangents
     fixed0, fixed3 = ~free0, ~free3
     for step in range(reparametrise + 1):
-        b = _basis(tau) * w[..., None]  # (..., S, Q, 4)
-        b1, b2 = b[..., 1], b[..., 2]
-        y = z * w - (b[..., 0] + b1) * p0[..., None] - (b2 + b[..., 3]) * p3[..., None]
+        m = 1 - tau
+        b1, b2 = 3 * tau * m * m * w, 3 * tau * tau * m * w  # the Bernstein basis (masked)
+        y = z * w - (m * m * (1 + 2 * tau) * w) * p0[..., None] - (tau * tau * (3 - 2 * tau) * w) * p3[..., None]
         if step == 0:
             # the normal equations of the handles x = (a, b, c, d), P1 = P0 + t0 (a + ib) and
             # P2 = P3 - t3 (c + id), from the sums of the basis alone (the tangents are unit)
@@ -290,10 +284,16 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
             # the distance along it only a little (squared distance minimisation): the samples
             # may slide along the curve, as the nearest point does
             turn = np.conj(tangent)
-            cols = np.stack([b1 * t0[..., None], 1j * b1 * t0[..., None], -b2 * t3[..., None],
-                             -1j * b2 * t3[..., None]], axis=-1) * turn[..., None]
-            yt = y * turn
-            design = np.concatenate([cols.real * SLIDE, cols.imag], axis=-2)  # (F, S, 2Q, 4)
+            u, v, yt = t0[..., None] * turn, t3[..., None] * turn, y * turn
+            q = tau.shape[-1]
+            # the columns of P1 = P0 + t0 (a + ib), P2 = P3 - t3 (c + id) along the curve (rows
+            # :q, weighed by SLIDE) and across it (rows q:)
+            design = np.empty(tau.shape[:-1] + (2 * q, 4))
+            bu, bv = b1 * SLIDE, b2 * SLIDE
+            design[..., :q, 0], design[..., :q, 1] = bu * u.real, -bu * u.imag
+            design[..., :q, 2], design[..., :q, 3] = -bv * v.real, bv * v.imag
+            design[..., q:, 0], design[..., q:, 1] = b1 * u.imag, b1 * u.real
+            design[..., q:, 2], design[..., q:, 3] = -b2 * v.imag, -b2 * v.real
             target = np.concatenate([yt.real * SLIDE, yt.imag], axis=-1)[..., None]
             across = np.swapaxes(design, -1, -2)
             g = across @ design
@@ -313,9 +313,8 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
         p1 = p0 + t0 * (x[..., 0] + 1j * x[..., 1])
         p2 = p3 - t3 * (x[..., 2] + 1j * x[..., 3])
         ctrl = np.stack([p0, p1, p2, p3], axis=-1)
-        tau, tangent = _nearest(ctrl, z, tau)
-        k0, k1, k2, k3 = _power(ctrl)
-        dev = np.max(np.abs(k0 + tau * (k1 + tau * (k2 + tau * k3)) - z) * w, axis=-1)
+        tau, tangent, at = _nearest(ctrl, z, tau)
+        dev = np.max(np.abs(at - z) * w, axis=-1)
         if step == 0:
             best, best_dev = ctrl, dev
         else:  # each segment of each frame keeps its best fit (a refit can also do worse)
@@ -339,9 +338,10 @@ def _power(ctrl: np.ndarray) -> tuple:
     return c0, 3 * (c1 - c0), 3 * (c2 - 2 * c1 + c0), c3 - 3 * c2 + 3 * c1 - c0
 
 
-def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:data:`NEWTON` Newton steps of each parameter ``tau`` (F, S, Q) toward the point of the
-    Bézier ``ctrl`` (F, S, 4) nearest ``z``, kept in ``[0, 1]``; and the unit tangent there."""
+    Bézier ``ctrl`` (F, S, 4) nearest ``z``, kept in ``[0, 1]``; and the unit tangent and the
+    point there."""
     k0, k1, k2, k3 = _power(ctrl)
     for _ in range(NEWTON):
         d2 = 2 * k2 + 6 * tau * k3
@@ -352,7 +352,7 @@ def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> tuple[np.ndarr
         step = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
         tau = np.clip(tau - step, 0.0, 1.0)
     d1 = k1 + tau * (2 * k2 + 3 * tau * k3)
-    return tau, _unit(d1, ctrl[..., None, 3] - ctrl[..., None, 0])
+    return tau, _unit(d1, ctrl[..., None, 3] - ctrl[..., None, 0]), k0 + tau * (k1 + tau * (k2 + tau * k3))
 
 
 #: Newton steps toward each sample's nearest point on the Bézier, per refit.
