@@ -17,12 +17,15 @@ class Part:
     closed : tuple of bool
     style : tuple of (property, value) pairs, resolved with inheritance; ``stroke-width`` in root
         user units (scaled by the element's transforms)
+    nodes : tuple of svgretarget.io.pathdata.Nodes, per contour
+        The nodes the artist drew (empty when not known, e.g. a traced raster).
     """
 
     label: str
     contours: tuple
     closed: tuple
     style: tuple = ()
+    nodes: tuple = ()
 
 
 class DeferredPart(Part):
@@ -30,7 +33,7 @@ class DeferredPart(Part):
 
     The frames of a long job are read this way: the reading process only walks the XML, and the
     path data is sampled where the frame is used (a worker process, when there are several).
-    ``outlines`` is a callable giving ``(contours, closed)``; it raises the
+    ``outlines`` is a callable giving ``(contours, closed, nodes)``; it raises the
     :class:`~svgretarget.errors.InputError` that reading would have raised, naming the part.
     """
 
@@ -46,6 +49,10 @@ class DeferredPart(Part):
     @property
     def closed(self) -> tuple:
         return self._outlines()[1]
+
+    @property
+    def nodes(self) -> tuple:
+        return self._outlines()[2]
 
 
 @dataclass(frozen=True)

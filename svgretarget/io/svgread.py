@@ -382,8 +382,8 @@ class _Reader:
         if self.deferred:
             out.append(DeferredPart(label, style, outlines))
         else:
-            contours, closed = outlines()
-            out.append(Part(label, contours, closed, style))
+            contours, closed, nodes = outlines()
+            out.append(Part(label, contours, closed, style, nodes))
 
     def stroke_width(self, style: dict, m, vp) -> str | None:
         """``stroke-width`` in root user units: in px, times the scale of the element's
@@ -412,33 +412,34 @@ class _PathData:
 
     def sampled(self) -> list:
         if self.polylines is None:
-            self.polylines = path_to_polylines(self.d)
+            self.polylines = path_to_polylines(self.d, nodes=True)
         return self.polylines
 
 
 class _Outlines:
     """A part's contours in root user space, sampled from its path data when first asked for:
-    ``() -> (contours, closed)``, raising :class:`InputError` naming the part (``where``)."""
+    ``() -> (contours, closed, nodes)``, raising :class:`InputError` naming the part (``where``)."""
 
     __slots__ = ("data", "matrix", "closable", "where", "value")
 
     def __init__(self, data: _PathData, matrix, closable: bool, where: str):
         self.data, self.matrix, self.closable, self.where, self.value = data, matrix, closable, where, None
 
-    def __call__(self) -> tuple[tuple, tuple]:
+    def __call__(self) -> tuple[tuple, tuple, tuple]:
         if self.value is None:
             try:
                 polylines = self.data.sampled()
             except InputError as exc:
                 raise InputError(f"{self.where}: {exc}") from None
-            contours, closed = [], []
-            for z, is_closed in polylines:
+            contours, closed, nodes = [], [], []
+            for z, is_closed, drawn in polylines:
                 z = apply(self.matrix, z)
                 if not np.all(np.isfinite(z)):
                     raise InputError(f"{self.where}: NaN or infinite coordinates")
                 contours.append(z)
                 closed.append(is_closed and self.closable)
-            self.value = (tuple(contours), tuple(closed))
+                nodes.append(drawn)
+            self.value = (tuple(contours), tuple(closed), tuple(nodes))
         return self.value
 
 
