@@ -22,7 +22,7 @@ from svgretarget.io.lottieout import KeyframeStore, closing_keyframes, keyframes
 from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, animation_pieces, atomic_write, layered_shell,
                                    metadata, with_path_data)
 from svgretarget.outputs import (first_knots, fitted_curves, frame_ids, motion_of, output_digest_of, output_parts,
-                                 plan_knots)
+                                 plan_knots, same_knots)
 from svgretarget.pipeline import BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, StageRegistry, row_batches
 
 
@@ -118,12 +118,35 @@ class Write:
                              "run the whole job (svgretarget run) for side-by-side renders")
         return _Pending(tempfile.TemporaryFile(prefix="svgretarget-"), tempfile.TemporaryFile(prefix="svgretarget-"))
 
+    def prepare(self, job: Job):
+        """A batch's knots and Béziers planned from the keys' knots alone: what :meth:`add` would
+        find for it as the first batch. Needs only the batch, so the runner calls it where the
+        batch was computed (in a worker, when there are several)."""
+        if self.config.curves != "bezier":
+            return None
+        return plan_knots(job.result_desc, self.config.tolerance, first_knots(job, self.config.corner))
+
     def add(self, state: _Pending, job: Job) -> None:
         """Keep a batch's retargeted rows (descriptors for Béziers, else the polygons)."""
         rows = job.result_desc if self.config.curves == "bezier" else job.result
         if self.config.curves == "bezier":
-            knots = state.knots or first_knots(job, self.config.corner)
-            state.knots, curves = plan_knots(rows, self.config.tolerance, knots)
+            planned = job.prepared
+            if state.knots is None:
+                planned = planned if planned is not None else self.prepare(job)
+                state.knots, curves = planned
+            else:
+                # a contour whose batch, planned alone, came to the knots planned so far has the
+                # Béziers that planning on from them gives: the same knots, fitted the same way
+                knots, curves = [], []
+                for c, k in enumerate(state.knots):
+                    if planned is not None and same_knots(planned[0][c], k):
+                        knots.append(k)
+                        curves.append(planned[1][c])
+                    else:
+                        more, (ctrl,) = plan_knots(rows[:, c:c + 1], self.config.tolerance, [k])
+                        knots.append(more[0])
+                        curves.append(ctrl)
+                state.knots = knots
             state.keep_fits(state.rows, curves, state.knots)
         state.shape = rows.shape[1:]
         np.ascontiguousarray(rows, dtype=complex).tofile(state.store)

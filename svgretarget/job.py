@@ -47,6 +47,7 @@ class Job:
     fit: Any = None  # svgretarget.core.weights.Fit
     result: Any = None  # complex (F, P, M): retargeted target contours
     result_desc: Any = None  # complex (F, P, N): their descriptors
+    prepared: Any = None  # a batch's value of the writing stage's prepare() (see svgretarget.parallel.prepares)
     written: tuple = ()  # paths written
     log: tuple = ()  # (stage, seconds) per stage run
     progress: Callable | None = field(default=None, compare=False, repr=False)

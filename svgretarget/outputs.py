@@ -124,6 +124,11 @@ def plan_knots(desc: np.ndarray, tolerance: float, knots: list[Knots]) -> tuple[
     return [k for k, _ in done], [ctrl for _, ctrl in done]
 
 
+def same_knots(a: Knots, b: Knots) -> bool:
+    """The same knots: parameters, corners and openness."""
+    return a is b or (a.open == b.open and np.array_equal(a.u, b.u) and np.array_equal(a.cusp, b.cusp))
+
+
 def fitted_curves(desc: np.ndarray, knots: list[Knots]) -> list[np.ndarray]:
     """Bézier control points (F, S, 4) of each contour of frames (F, C, N) between its knots."""
     return [fit(desc[:, c], knots[c])[0] for c in range(desc.shape[1])]

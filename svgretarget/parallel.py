@@ -29,11 +29,14 @@ def call_stage(step, cls, stage, job: Job) -> Job:
 _FORKED: list = []
 
 
-def run_batch(part: Job, stages: list | None = None, provided: set | None = None) -> tuple:
+def run_batch(part: Job, stages: list | None = None, provided: set | None = None, sink=None) -> tuple:
     """Run the streaming stages on one batch: ``(fields provided, or None, stage log, skipped)``.
-    In a worker process, the stages are those set in :data:`_FORKED` before the fork."""
+    In a worker process, the stages are those set in :data:`_FORKED` before the fork.
+
+    ``sink`` is ``(step, cls, stage)`` of a writing stage with a ``prepare(job)``: the part of its
+    work that needs only this batch is done here too, its value sent back as ``prepared``."""
     if stages is None:
-        stages, provided = _FORKED[0]
+        stages, provided, sink = _FORKED[0]
     log: list = []
     try:
         for step, cls, stage in stages:
@@ -43,17 +46,26 @@ def run_batch(part: Job, stages: list | None = None, provided: set | None = None
     except NoUsableFrames as exc:
         return None, log, exc.skipped
     part = drop_context(part)  # a stage that looks at neighbours has dropped them already
-    return {n: getattr(part, n) for n in provided | {"frames", "frame_offset", "context"}}, log, part.skipped
+    fields = {n: getattr(part, n) for n in provided | {"frames", "frame_offset", "context"}}
+    if sink is not None:
+        step, cls, stage = sink
+        t0 = time.perf_counter()
+        fields["prepared"] = stage.prepare(part)
+        log.append((cls.name, time.perf_counter() - t0))
+    return fields, log, part.skipped
 
 
-def processed(job: Job, run: list, by_frames: bool, size: int, provided: set, total: int, context: int = 0):
+def processed(job: Job, run: list, by_frames: bool, size: int, provided: set, total: int, context: int = 0,
+              sink=None):
     """``(batch job or None, stage log, skipped)`` for each batch in order, computed here or, with
-    ``spec.workers > 1``, in that many processes while this one reads the next batches."""
+    ``spec.workers > 1``, in that many processes while this one reads the next batches; with a
+    ``sink`` ``(step, cls)`` that has ``prepare``, each batch's ``prepared`` is its value."""
     import collections
     import multiprocessing
 
     progress = job.progress
     stages = [(step, cls, cls(step.config)) for step, cls in run]
+    sink = (sink[0], sink[1], sink[1](sink[0].config)) if sink is not None and prepares(sink[1]) else None
     workers = worker_count(job.spec, total, size)
     # the batches are the unit of work now: no stage spreads its own chunks over processes
     one = dataclasses.replace(job.spec, workers=1) if dataclasses.is_dataclass(job.spec) else job.spec
@@ -78,13 +90,13 @@ def processed(job: Job, run: list, by_frames: bool, size: int, provided: set, to
                 if progress is not None:
                     o = part.frame_offset
                     part = dataclasses.replace(part, progress=lambda s, d, t, o=o: progress(s, o + d, total))
-                fields, stage_log, skipped = run_batch(part, stages, provided)
+                fields, stage_log, skipped = run_batch(part, stages, provided, sink)
                 yield (None if fields is None else dataclasses.replace(part, **fields, progress=None,
                                                                        spec=job.spec),
                        log + stage_log, skipped)
     from concurrent.futures import ProcessPoolExecutor
 
-    _FORKED[:] = [(stages, provided)]
+    _FORKED[:] = [(stages, provided, sink)]
     pending: collections.deque = collections.deque()
     with threadpool_limits(1), ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                                                    initializer=single_threaded) as pool:
@@ -113,6 +125,13 @@ def _in_order(pool, read, pending, workers, spec, by_frames, progress, total):
             progress("capture", done, total)
         yield (None if fields is None else dataclasses.replace(part, **fields, spec=spec),
                log + stage_log, skipped)
+
+
+def prepares(cls) -> bool:
+    """A writing stage whose ``prepare(job)`` does the part of its work that needs only one batch
+    (where the batch was computed: a worker, when there are several); ``add`` finds the value
+    in ``job.prepared``."""
+    return callable(getattr(cls, "prepare", None))
 
 
 def worker_count(spec, frames: int, per_task: int) -> int:

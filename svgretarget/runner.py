@@ -99,7 +99,7 @@ def _stream(job: Job, run: list, sink, size: int, wanted: set | None = None) -> 
     kept: list[dict] = []  # each batch's rows
     log, skipped, last = job.log, job.skipped, None
     context = max((int(getattr(cls, "context", 0)) for _, cls in run), default=0) if by_frames else 0
-    for part, batch_log, batch_skipped in processed(job, run, by_frames, size, provided, total, context):
+    for part, batch_log, batch_skipped in processed(job, run, by_frames, size, provided, total, context, sink):
         for n, t in batch_log:
             log = _logged(log, n, t)
         skipped += batch_skipped
@@ -114,7 +114,7 @@ def _stream(job: Job, run: list, sink, size: int, wanted: set | None = None) -> 
             writer.add(state, part)
             log = _logged(log, cls.name, time.perf_counter() - t0)
             part = dataclasses.replace(part, **{n: getattr(part, n) if n in KEPT_FOR_SINK else None
-                                                for n in ROW_FIELDS})
+                                                for n in ROW_FIELDS}, prepared=None)
         kept.append({n: getattr(part, n) for n in ROW_FIELDS})
         last = part
     if last is None:
