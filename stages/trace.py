@@ -15,8 +15,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from svgretarget.config import option
-from svgretarget.errors import InputError
-from svgretarget.io.drawing import Drawing
+from svgretarget.io.drawing import DeferredDrawing, Drawing
 from svgretarget.io.raster import RasterSource
 from svgretarget.io.tracing import TraceSettings, trace_frame
 from svgretarget.pipeline import Job
@@ -47,16 +46,27 @@ class TraceConfig:
                              tuple(self.parts or ()), self.keep, self.holes, self.min_area, self.smooth)
 
 
+class _Tracing:
+    """A frame's tracing, done when its drawing's parts are first asked for (picklable)."""
+
+    def __init__(self, frame, settings: TraceSettings):
+        self.frame, self.settings = frame, settings
+
+    def __call__(self) -> tuple:
+        return trace_frame(self.frame, self.settings).parts
+
+
 class TracedFrames(Sequence):
-    """``frames`` traced one at a time as they are read (vector frames go through as they are).
+    """``frames`` traced one at a time (vector frames go through as they are).
 
-    ``tolerant``: a frame with no figure comes back as a drawing with ``error`` set (the sample
-    stage skips it and says why) instead of raising."""
+    Each raster frame comes as a :class:`DeferredDrawing`: it is traced where it is used, so
+    with several workers the tracing is theirs, and the reading process only decodes. A frame
+    with no figure raises then, naming the frame (the sample stage skips it with
+    ``skip_bad_frames``)."""
 
-    def __init__(self, frames, settings: TraceSettings, tolerant: bool = False):
+    def __init__(self, frames, settings: TraceSettings):
         self.frames = frames
         self.settings = settings
-        self.tolerant = tolerant
         self.spec = getattr(frames, "spec", "")
         self.page = getattr(frames, "page", None)
 
@@ -65,12 +75,9 @@ class TracedFrames(Sequence):
         return getattr(self.frames, "left_out", ())
 
     def _one(self, frame) -> Drawing:
-        try:
-            return trace_frame(frame, self.settings)
-        except InputError as exc:
-            if not self.tolerant:
-                raise
-            return Drawing(frame.label, (), frame.source, str(exc))
+        if getattr(frame, "pixels", None) is not None and not frame.error:
+            return DeferredDrawing(frame.label, frame.source, _Tracing(frame, self.settings))
+        return trace_frame(frame, self.settings)  # a vector drawing, or a frame not decoded
 
     def __len__(self) -> int:
         return len(self.frames)
@@ -105,7 +112,7 @@ class Trace:
         changes = {}
         frames = job.frames
         if isinstance(frames, RasterSource) or (isinstance(frames, (list, tuple)) and _raster(frames)):
-            changes["frames"] = TracedFrames(frames, s, tolerant=job.spec.skip_bad_frames)
+            changes["frames"] = TracedFrames(frames, s)
         keys = job.source_keys
         if keys is not None and _raster(keys.layers):
             changes["source_keys"] = dataclasses.replace(keys, layers=tuple(trace_frame(d, s) for d in keys.layers))

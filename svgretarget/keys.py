@@ -35,8 +35,7 @@ def read_frames(spec: str, search_samples: int = 64, report_samples: int = 128, 
     from .stages.trace import TraceConfig, TracedFrames
 
     # any frames input, raster too (traced with the trace stage's default settings)
-    frames = TracedFrames(open_frames(spec, include_hidden, tolerant=skip_bad), TraceConfig().settings(),
-                          tolerant=skip_bad)
+    frames = TracedFrames(open_frames(spec, include_hidden, tolerant=skip_bad), TraceConfig().settings())
     search, report, labels, numbers, skipped = [], [], [], [], []
     ref = ref_drawing = None
     for i, d in enumerate(frames):

@@ -392,3 +392,27 @@ def test_retarget_error_against_the_truth_png_gif_mp4(hop_png, hop_module):
     assert err["png"] <= 1.25 * err["svg"] and err["gif"] <= 1.25 * err["svg"]
     if "mp4" in err:
         assert err["mp4"] <= 1.5 * err["svg"]
+
+
+def test_frames_are_traced_where_they_are_used(tmp_path, monkeypatch):
+    # reading a clip only decodes; each frame is traced when its parts are first asked for (in a
+    # worker, with several), as tracing it at once would
+    import pickle
+
+    from svgretarget.io import tracing
+    from svgretarget.io.drawing import DeferredDrawing
+    from svgretarget.stages.trace import TracedFrames
+
+    for i, px in enumerate(moving_square(3)):
+        Image.fromarray(px).save(tmp_path / f"f{i + 1:02d}.png")
+    settings = TraceSettings()
+    traced = []
+    real = tracing.trace_pixels
+    monkeypatch.setattr(tracing, "trace_pixels", lambda *a: traced.append(1) or real(*a))
+    frames = list(TracedFrames(open_frames(str(tmp_path)), settings))
+    assert traced == [] and all(isinstance(d, DeferredDrawing) for d in frames)
+    frames = pickle.loads(pickle.dumps(frames))
+    at_once = [tracing.trace_frame(f, settings) for f in open_frames(str(tmp_path))]
+    for a, b in zip(frames, at_once, strict=True):
+        assert a.label == b.label and [p.label for p in a.parts] == [p.label for p in b.parts]
+        assert all(np.array_equal(x, y) for pa, pb in zip(a.parts, b.parts) for x, y in zip(pa.contours, pb.contours))

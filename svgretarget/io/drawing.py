@@ -69,6 +69,23 @@ class Drawing:
     left_out: tuple = ()
 
 
+class DeferredDrawing(Drawing):
+    """A :class:`Drawing` whose parts are made when first asked for, by ``make()`` (a picklable
+    callable raising :class:`~svgretarget.errors.InputError` when it cannot): raster frames are
+    traced this way where they are used, in a worker when there are several."""
+
+    def __init__(self, label: str, source: str, make):
+        for name, value in (("label", label), ("source", source), ("error", None), ("left_out", ()),
+                            ("_make", make), ("_parts", None)):
+            object.__setattr__(self, name, value)
+
+    @property
+    def parts(self) -> tuple:
+        if self._parts is None:
+            object.__setattr__(self, "_parts", tuple(self._make()))
+        return self._parts
+
+
 @dataclass(frozen=True)
 class Page:
     """What an output frame copies from the source frames' root element."""

@@ -171,3 +171,45 @@ def test_frame_source_groups_folders_and_errors(tmp_path):
     broken.write_text("<svg xmlns='http://www.w3.org/2000/svg'>\n<g>\n</svg>")
     with pytest.raises(InputError, match=r"broken.svg:3:\d+: malformed XML"):
         FrameSource(str(broken))
+
+
+EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+
+
+@pytest.mark.parametrize("name", ["hop", "jumper", "walker", "frog_rabbit"])
+def test_streamed_frames_sample_their_path_data_when_used(name, monkeypatch):
+    # the frame source walks the XML only; each part's path data is sampled on first use (in a
+    # worker, with several), giving exactly what reading the whole file at once gives
+    import pickle
+
+    from svgretarget.io import svgread
+    from svgretarget.io.drawing import DeferredPart
+    from svgretarget.io.frames import FrameSource
+
+    path = os.path.join(EXAMPLES, name, "source_frames.svg")
+    whole = read_layers(path).layers
+    sampled = []
+    real = svgread.path_to_polylines
+    monkeypatch.setattr(svgread, "path_to_polylines", lambda d, **kw: sampled.append(d) or real(d, **kw))
+    frames = list(FrameSource(path))
+    assert sampled == [] and all(isinstance(p, DeferredPart) for d in frames for p in d.parts)
+    frames = pickle.loads(pickle.dumps(frames))  # as a batch goes to a worker
+    for a, b in zip(frames, whole, strict=True):
+        assert [p.label for p in a.parts] == [p.label for p in b.parts]
+        for pa, pb in zip(a.parts, b.parts):
+            assert pa.style == pb.style and pa.closed == pb.closed
+            assert all(np.array_equal(x, y) for x, y in zip(pa.contours, pb.contours, strict=True))
+    assert sampled
+
+
+def test_a_bad_path_in_a_streamed_frame_is_named_when_used(tmp_path):
+    from svgretarget.io.frames import FrameSource
+
+    svg = tmp_path / "frames.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/'
+                   'inkscape"><g inkscape:groupmode="layer" inkscape:label="f1"><path id="ok" d="M0 0 L10 0 L0 10Z"/>'
+                   '</g><g inkscape:groupmode="layer" inkscape:label="f2"><path id="bad" d="M0 0 L10 0 Q"/></g></svg>')
+    frames = list(FrameSource(str(svg)))
+    assert len(frames[0].parts[0].contours) == 1
+    with pytest.raises(InputError, match=r"frames\.svg: layer 'f2', part 'bad': path data"):
+        frames[1].parts[0].contours
