@@ -40,6 +40,7 @@ from svgretarget.core.contour import orient, resample  # noqa: E402
 from svgretarget.core.fourier import descriptors  # noqa: E402
 from svgretarget.core.keyposes import SEARCH_FIT, key_descriptors, model_errors, select  # noqa: E402
 from svgretarget.core.metrics import chamfer_percent  # noqa: E402
+from svgretarget.core.register import align_similarity  # noqa: E402
 from svgretarget.testing import blob, limbs_outline  # noqa: E402
 
 
@@ -99,6 +100,15 @@ def frame_desc(outlines, n: int) -> np.ndarray:
     return descriptors(np.array([[resample(orient(z), n)] for z in outlines]))
 
 
+def aligned(outlines, n: int = 128) -> list[np.ndarray]:
+    """Frames as key poses: each moved by the similarity that maps it onto the first
+    (:func:`~svgretarget.core.register.align_similarity`, as the ``sample`` stage and
+    ``svgretarget keys`` do); the target an artist draws over such a guide is the same
+    character moved the same way."""
+    s, t = align_similarity(frame_desc(outlines, n)[:, 0])
+    return [si * z + ti for si, ti, z in zip(s, t, outlines)]
+
+
 def self_retarget(keys: list[np.ndarray], outlines) -> float:
     """Mean chamfer error (% of the diagonal) of the frames captured with ``keys`` and replayed
     on the same keys."""
@@ -120,7 +130,8 @@ def run_case(kind: str, k: int, frames: int, seed: int, character: str = "limbs"
     outlines, truth, _ = sequence(kind, keys, frames, rng)
     search = frame_desc(outlines, n)
     full = frame_desc(outlines, report_n)
-    true_desc = key_descriptors(frame_desc([orient(z) for z in keys], report_n), range(k))
+    # drawn keys: one orientation already, not aligned
+    true_desc = key_descriptors(frame_desc([orient(z) for z in keys], report_n), range(k), align=False)
     true_err = model_errors(full, true_desc)
     true_self = self_retarget(keys, outlines)
     row = {"character": character, "kind": kind, "K": k, "frames": len(outlines), "seed": seed, "truth": truth,
@@ -130,15 +141,17 @@ def run_case(kind: str, k: int, frames: int, seed: int, character: str = "limbs"
         t0 = time.perf_counter()
         chosen = list(select(search, k, **how).keys(k))
         sec = time.perf_counter() - t0
-        err = model_errors(full, key_descriptors(full, chosen))
+        err = model_errors(full, key_descriptors(full, chosen, align=ALIGN))
         row[method] = {"keys": chosen, "seconds": sec,
                        "recovered": None if truth is None else len(set(chosen) & set(truth)),
                        "mean": float(err.mean()), "p90": float(np.percentile(err, 90)),
-                       "self": self_retarget([outlines[i] for i in chosen], outlines)}
+                       "self": self_retarget(aligned([outlines[i] for i in chosen]) if ALIGN else
+                                             [outlines[i] for i in chosen], outlines)}
     return row
 
 
 CHARACTERS = ["limbs", "blob"]
+ALIGN = True  # frames chosen as keys aligned to the first (--no-align: as before, each in its frame's pose)
 
 
 def main(argv=None) -> None:
@@ -149,8 +162,15 @@ def main(argv=None) -> None:
     ap.add_argument("--methods", help="comma-separated, of: " + ", ".join(METHODS))
     ap.add_argument("--json")
     ap.add_argument("--character", choices=["limbs", "blob"])
+    ap.add_argument("--no-align", action="store_true",
+                    help="chosen frames used as keys each in its own frame's pose (as before alignment)")
     args = ap.parse_args(argv)
-    global CHARACTERS
+    global CHARACTERS, ALIGN
+    ALIGN = not args.no_align
+    if not ALIGN:  # the search's own key sets unaligned too, as before (bench only)
+        import svgretarget.core.keyposes as kp
+
+        kp.key_descriptors.__defaults__ = (False,)
     if args.methods:
         for m in set(METHODS) - set(args.methods.split(",")):
             del METHODS[m]

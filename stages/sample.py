@@ -7,7 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from svgretarget.config import option
+from svgretarget.config import KeyFrames, option
+from svgretarget.core.fourier import descriptors
+from svgretarget.core.register import align_similarity
+from svgretarget.io.drawing import Part
 from svgretarget.core.contour import degenerate_reason, orient, resample, signed_area
 from svgretarget.errors import InputError, NoUsableFrames
 from svgretarget.io.svgread import match_labels
@@ -70,6 +73,33 @@ def _pair_parts(keys) -> list[list]:
     return out
 
 
+def key_alignment(src: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The similarity of each key frame onto the first, from its main outline's samples
+    ``src[:, 0]`` (K, P, N): ``(scale, translation)``, each (K,)
+    (:func:`~svgretarget.core.register.align_similarity`)."""
+    return align_similarity(descriptors(src[:, 0]))
+
+
+def moved(d, scale: complex, translation: complex):
+    """The drawing ``d`` with every part moved by ``z -> scale * z + translation`` (a stroke's
+    width scaled with it)."""
+    if scale == 1 and translation == 0:
+        return d
+    parts = []
+    for p in d.parts:
+        style = tuple((k, _scaled_width(v, abs(scale)) if k == "stroke-width" else v) for k, v in p.style)
+        parts.append(Part(p.label, tuple(scale * np.asarray(z) + translation for z in p.contours),
+                          tuple(p.closed), style))
+    return dataclasses.replace(d, parts=tuple(parts))
+
+
+def _scaled_width(value: str, factor: float) -> str:
+    try:
+        return f"{float(value) * factor:.6g}"
+    except ValueError:  # a width with units: left as drawn
+        return value
+
+
 def _closed_loop(z: np.ndarray, closed: bool) -> np.ndarray:
     # an open path is traced out and back so that it closes; output cuts it open again
     return z if closed else np.concatenate([z, z[-2:0:-1]])
@@ -83,7 +113,7 @@ class Sample:
     Config = SampleConfig
     requires = ("source_keys", "target_keys", "frames")
     provides = ("source_samples", "frame_samples", "target_samples", "target_layout",
-                "frame_numbers", "frame_labels", "skipped")
+                "frame_numbers", "frame_labels", "skipped", "source_keys")  # key frames aligned
 
     def __init__(self, config: SampleConfig):
         self.config = config
@@ -101,6 +131,11 @@ class Sample:
         main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
         ref = [ref[main]] + ref[:main] + ref[main + 1:]
         src = np.stack([[resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])] for d in keys])
+        if isinstance(job.spec.source.keys, KeyFrames) and job.spec.source.keys.align:
+            scale, move = key_alignment(src)
+            src = scale[:, None, None] * src + move[:, None, None]
+            job = dataclasses.replace(job, source_keys=dataclasses.replace(
+                job.source_keys, layers=tuple(moved(d, s, t) for d, s, t in zip(keys, scale, move))))
         samples, numbers, labels, skipped = [], [], [], []
         before, after = job.context  # frames around the batch's own: read for their neighbours' sake
         own = range(before, len(job.frames) - after)

@@ -174,6 +174,11 @@ class KeyFrames:
     """Source keys taken from the frames themselves: ``source.keys: {frames: [1, 12, 30]}``."""
 
     frames: tuple[int, ...] = required("1-based numbers of the frames that are the key poses")
+    align: bool = option(True, "move each key frame (all its parts) by the similarity that best maps its "
+                               "main outline onto the first listed frame's, the smaller rotation of rival "
+                               "fits: the frames seen in one orientation and size, as drawn key poses "
+                               "are, and as `svgretarget keys` draws the guides (false: each key in its "
+                               "frame's own pose)")
 
 
 @dataclass(frozen=True)
@@ -386,6 +391,8 @@ def reference_markdown(registry=None, only: str | None = "svgretarget") -> str:
            "Relative paths are relative to the YAML file.", ""]
     for key, cls in (("source", SourceSpec), ("target", TargetSpec), ("output", OutputSpec)):
         out += [f"## `{key}`", ""] + table(cls) + [""]
+        if cls is SourceSpec:
+            out += ["`source.keys` as frames of the clip, `{frames: [8, 13, 24]}`:", ""] + table(KeyFrames) + [""]
     out += ["## `pipeline`", "",
             "An ordered list of stages; each item is a stage name, or `{use: NAME, with: {OPTION: VALUE}}`;",
             "`use` may also be `package.module:Class`. Left out, the default pipeline:",

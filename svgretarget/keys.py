@@ -3,7 +3,9 @@
 The frames are read through the frame reader the ``load`` stage uses (layered file, folder or
 glob), resampled like the ``sample`` stage does, and the keys are chosen by
 :mod:`svgretarget.core.keyposes`. The file has one Inkscape layer per chosen pose; each holds the
-source pose as a locked, faded guide sublayer, and an empty sublayer to draw the target in.
+source pose as a locked, faded guide sublayer, and an empty sublayer to draw the target in. The
+guides are the chosen frames aligned to the first (rotation, scale and translation), as the job's
+``source.keys: {frames: [...]}`` aligns them, and the search scores key sets aligned so.
 """
 
 from __future__ import annotations
@@ -146,9 +148,35 @@ def key_poses_svg(page, poses: list, suggestion: KeySuggestion, precision: int =
     return "\n".join(lines) + "\n"
 
 
-def write_key_poses(out: str, suggestion: KeySuggestion, source, page, force: bool = False) -> str:
+def key_similarities(poses: list, samples: int = 256) -> tuple[np.ndarray, np.ndarray]:
+    """The similarity ``z -> scale * z + translation`` of each chosen frame onto the first, as the
+    ``sample`` stage finds it for ``source.keys: {frames: [...]}`` (at its default sample count):
+    ``(scale, translation)``, each (K,)."""
+    from .core.contour import signed_area
+    from .stages.sample import _match, _outlines, key_alignment
+
+    ref = _outlines(poses[0], None)
+    main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
+    ref = [ref[main]] + ref[:main] + ref[main + 1:]
+    src = np.array([[resample(z, samples) for z in _match(ref, _outlines(d, None), d, poses[0])] for d in poses])
+    return key_alignment(src)
+
+
+def aligned_poses(poses: list, samples: int = 256) -> list:
+    """The chosen frames moved onto the first one's orientation and size
+    (:func:`key_similarities`): the guide is the key pose the job will use, so the target drawn
+    over it is too."""
+    from .stages.sample import moved
+
+    scale, move = key_similarities(poses, samples)
+    return [moved(d, s, t) for d, s, t in zip(poses, scale, move)]
+
+
+def write_key_poses(out: str, suggestion: KeySuggestion, source, page, force: bool = False,
+                    align: bool = True) -> str:
     """Write the key-pose file (manifest and overwrite rules as for every output); the chosen
-    frames are read again, one at a time."""
+    frames are read again, one at a time, and with ``align`` moved onto the first one's
+    orientation and size (:func:`aligned_poses`)."""
     path = os.path.abspath(out)
     if os.path.isdir(path):
         raise InputError(f"-o: {out} is a folder, expected a file name")
@@ -160,7 +188,7 @@ def write_key_poses(out: str, suggestion: KeySuggestion, source, page, force: bo
             poses[wanted[i + 1]] = d
     from .io.drawing import Page
 
-    text = key_poses_svg(page or Page(), poses, suggestion)
+    text = key_poses_svg(page or Page(), aligned_poses(poses) if align else poses, suggestion)
     sha = atomic_write(path, text)
     manifest.record(os.path.dirname(path), {os.path.basename(path): sha})
     return path

@@ -9,7 +9,9 @@ Run from the repository root, in two steps around the key suggestion::
 
 ``draw`` stands in for the artist: into each pose layer's ``draw`` sublayer it puts the ghost in
 that frame's pose, which the hop example knows exactly (the frame's blend of the ghost's keys,
-moved by the frame's similarity), and leaves the guide sublayer as it is.
+moved by the frame's similarity), then moved as the guide was: by the similarity that aligns
+the frame to the first chosen one (``svgretarget.keys.key_similarities``, the one the job's
+``source.keys: {frames: [...]}`` applies). It leaves the guide sublayer as it is.
 """
 
 from __future__ import annotations
@@ -50,12 +52,19 @@ def draw(keys: str = os.path.join(HERE, "key_poses.svg"), out: str = os.path.joi
     """The key-pose file with the ghost (body and eye) drawn in each empty ``draw`` sublayer."""
     with open(keys, encoding="utf-8") as fh:
         text = fh.read()
+    from svgretarget.io.frames import open_frames
+    from svgretarget.keys import key_similarities
+    from svgretarget.stages.trace import TraceConfig, trace_frame
+
     truth = hop.truth()
+    chosen = [int(n) for n in re.findall(r'inkscape:label="key \d+: frame (\d+)', text)]
+    # the chosen frames as the job reads them (traced with the trace stage's defaults)
+    picked = open_frames(os.path.join(HERE, "hop.gif"), True).pick([n - 1 for n in chosen])
+    scale, move = key_similarities([trace_frame(d, TraceConfig().settings()) for d in picked])
 
     def fill(m):
         i = int(m.group(2))  # "draw: target key K" of the layer "key K: frame N"
-        frame = int(re.findall(r'inkscape:label="key %d: frame (\d+)' % i, text)[0])
-        body, eye = truth[frame - 1]
+        body, eye = (scale[i - 1] * z + move[i - 1] for z in truth[chosen[i - 1] - 1])
         return (f'{m.group(1)}>\n      <path id="key-{i}-body" inkscape:label="body" '
                 f'style="fill:#f2f2f2;stroke:#333333;stroke-width:2" d="{bezier_path_data(body)}"/>\n'
                 f'      <path id="key-{i}-eye" inkscape:label="eye" style="fill:#222222" '

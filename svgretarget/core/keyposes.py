@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .options import WeightOptions
-from .register import register_keys
+from .register import align_similarity, apply_similarity, register_keys
 from .fourier import shift
 from .similarity import fourier_similarity
 from .weights import fit_weights
@@ -38,10 +38,18 @@ SEARCH_FIT = WeightOptions(method="single", iterations=2, starts=2, track=None)
 REPORT_FIT = WeightOptions()
 
 
-def key_descriptors(desc: np.ndarray, keys) -> np.ndarray:
-    """The frames ``keys`` of ``desc`` (F, P, N) as registered key descriptors (K, P, N): each part's
-    keys shifted onto the first key's start point, as the ``register`` stage does."""
+def key_descriptors(desc: np.ndarray, keys, align: bool = True) -> np.ndarray:
+    """The frames ``keys`` of ``desc`` (F, P, N) as registered key descriptors (K, P, N).
+
+    With ``align``, each key (all its parts) is first moved by the similarity that maps its main
+    outline onto the first key's (:func:`~svgretarget.core.register.align_similarity`), as the
+    ``sample`` stage does with ``source.keys: {frames: [...]}``: frames of a clip seen in one
+    orientation and size, like drawn key poses. Then each part's keys are shifted onto the first
+    key's start point, as the ``register`` stage does.
+    """
     k = np.array(desc[list(keys)], dtype=complex)
+    if align:
+        k = apply_similarity(k, *align_similarity(k[:, 0]))
     for p in range(k.shape[1]):
         k[:, p], _ = register_keys(k[:, p], 0, 0.0)
     return k
@@ -62,7 +70,8 @@ def fit_errors(desc: np.ndarray, keys, opts: WeightOptions = SEARCH_FIT) -> np.n
     ndarray, shape (F,)
         ``Fit.error``: ``||V - model||^2 / ||V||^2`` per frame.
     """
-    k = key_descriptors(desc, keys)
+    # aligned to the earliest key, as the key-pose file and the job align them
+    k = key_descriptors(desc, sorted(keys))
     sim = fourier_similarity(desc[:, 0], k[:, 0], 2, refine=1, upright=True)
     return fit_weights(desc, k, sim, opts).error
 
@@ -181,7 +190,17 @@ def greedy_keys(desc: np.ndarray, k: int, opts: WeightOptions = SEARCH_FIT, cand
         sets.append(tuple(sorted(chosen)))
     todo = set(range(1, k + 1) if counts is None else counts)
     if refine:
-        sets = [exchange(desc, s, opts, candidates, refine) if len(s) in todo and len(s) > 1 else s for s in sets]
+        # exchanges from the forward set and from the blend simplex's corners: one swap at a
+        # time stops at a local best, and the two starts rarely share it
+        corners = extreme_keys(desc, k, dist).sets
+        out = []
+        for s in sets:
+            if len(s) in todo and len(s) > 1:
+                tries = {exchange(desc, s, opts, candidates, refine),
+                         exchange(desc, corners[len(s) - 1], opts, candidates, refine)}
+                s = min(sorted(tries), key=lambda t: _mean_error(desc, t, opts)[0])
+            out.append(s)
+        sets = out
     return Selection("greedy", tuple(sets))
 
 
@@ -279,7 +298,8 @@ def model_errors(desc: np.ndarray, key_desc: np.ndarray, opts: WeightOptions = R
 
 
 def error_row(desc: np.ndarray, keys, opts: WeightOptions = REPORT_FIT) -> ErrorRow:
-    """:class:`ErrorRow` of the frames ``keys`` as keys, under ``opts`` (default: the capture's fit)."""
+    """:class:`ErrorRow` of the frames ``keys`` as keys (aligned to the first), under ``opts``
+    (default: the capture's fit)."""
     rms = model_errors(desc, key_descriptors(desc, keys), opts)
     return ErrorRow(len(keys), tuple(int(i) for i in keys), float(rms.mean()), float(np.percentile(rms, 90)),
                     float(rms.max()))
