@@ -44,7 +44,9 @@ def _type_name(tp) -> str:
         names = [_type_name(a) for a in args if a is not type(None)]
         return " or ".join(names) + (" or null" if type(None) in args else "")
     if dataclasses.is_dataclass(tp):
-        return "a mapping with " + ", ".join(f.name for f in dataclasses.fields(tp))
+        need = [f.name for f in dataclasses.fields(tp) if f.metadata.get("required")]
+        rest = [f.name for f in dataclasses.fields(tp) if f.name not in need]
+        return "a mapping with " + ", ".join(need) + (f" (and optional {', '.join(rest)})" if rest else "")
     if origin is tuple:
         plural = {int: "integers", float: "numbers", str: "strings", bool: "booleans"}
         return f"a list of {plural.get(args[0], 'values')}"

@@ -143,7 +143,7 @@ def test_external_entity_is_never_read(hop, tmp_path):
     ("source: {keys: a.svg, frames: b.svg}\ntarget: {keys: c.svg}\noutput: {frame: o}\n",
      ["output.frame: unknown key (did you mean 'frames'?)"]),
     ("source: {keys: 3, frames: b.svg}\ntarget: {keys: c.svg}\noutput: {frames: o}\n",
-     ["source.keys: expected a string or a mapping with frames, got 3"]),
+     ["source.keys: expected a string or a mapping with frames (and optional align), got 3"]),
     ("source: {keys: a.svg, frames: b.svg}\ntarget: {keys: c.svg}\noutput: {frames: o}\npipeline: [load, smoothen]\n",
      ["pipeline[1].use: unknown stage 'smoothen'", "installed: bbox, fourier, load"]),
     ("source: {keys: a.svg, frames: b.svg}\ntarget: {keys: c.svg}\noutput: {frames: o}\n"
