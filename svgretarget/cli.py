@@ -286,7 +286,7 @@ def keys(
     force: bool = FORCE,
     skip_bad_frames: bool = SKIP,
 ):
-    """Suggest K key poses of a clip; write a layer per pose to draw the target over."""
+    """Suggest K key poses of a clip; write a layer per pose (the frame aligned to the first) to draw the target over."""
     from . import keys as kp
 
     if method not in ("greedy", "kmedoids"):
