@@ -10,13 +10,15 @@ log counts that time under ``load``. See docs/raster.md.
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
 from svgretarget.config import option
 from svgretarget.io.drawing import DeferredDrawing, Drawing
-from svgretarget.io.raster import RasterSource
+from svgretarget.io.frames import item_at
+from svgretarget.io.raster import RasterFrame, RasterSource, decode_file
 from svgretarget.io.tracing import TraceSettings, trace_frame
 from svgretarget.pipeline import Job
 
@@ -46,22 +48,26 @@ class TraceConfig:
                              tuple(self.parts or ()), self.keep, self.holes, self.min_area, self.smooth)
 
 
-class _Tracing:
-    """A frame's tracing, done when its drawing's parts are first asked for (picklable)."""
+class _TraceFile:
+    """One image file of a folder of frames, decoded and traced when its drawing's parts are
+    first asked for (picklable: the path travels, not the pixels)."""
 
-    def __init__(self, frame, settings: TraceSettings):
-        self.frame, self.settings = frame, settings
+    def __init__(self, path: str, label: str, number: int, settings: TraceSettings):
+        self.path, self.label, self.number, self.settings = path, label, number, settings
 
     def __call__(self) -> tuple:
-        return trace_frame(self.frame, self.settings).parts
+        frame = RasterFrame(self.label, (), self.path, None, pixels=decode_file(self.path), number=self.number)
+        return trace_frame(frame, self.settings).parts
 
 
 class TracedFrames(Sequence):
     """``frames`` traced one at a time (vector frames go through as they are).
 
-    Each raster frame comes as a :class:`DeferredDrawing`: it is traced where it is used, so
-    with several workers the tracing is theirs, and the reading process only decodes. A frame
-    with no figure raises then, naming the frame (the sample stage skips it with
+    A folder or glob of images comes as :class:`DeferredDrawing` frames: each file is decoded
+    and traced where the frame is used, so with several workers that work is theirs and only
+    paths travel. The frames of one file (GIF, video) are decoded in order as they are read and
+    traced at once, so that a batch in flight holds outlines, not pixels. A frame that cannot be
+    decoded, or has no figure, raises naming it when it is used (the sample stage skips it with
     ``skip_bad_frames``)."""
 
     def __init__(self, frames, settings: TraceSettings):
@@ -69,25 +75,35 @@ class TracedFrames(Sequence):
         self.settings = settings
         self.spec = getattr(frames, "spec", "")
         self.page = getattr(frames, "page", None)
+        self._files = frames.files if isinstance(frames, RasterSource) and frames.kind == "files" else None
 
     @property
     def left_out(self) -> tuple:
         return getattr(self.frames, "left_out", ())
 
+    def _file(self, i: int) -> Drawing:
+        path = self._files[i]
+        label = os.path.splitext(os.path.basename(path))[0]
+        return DeferredDrawing(label, path, _TraceFile(path, label, i + 1, self.settings))
+
     def _one(self, frame) -> Drawing:
-        if getattr(frame, "pixels", None) is not None and not frame.error:
-            return DeferredDrawing(frame.label, frame.source, _Tracing(frame, self.settings))
-        return trace_frame(frame, self.settings)  # a vector drawing, or a frame not decoded
+        return trace_frame(frame, self.settings)  # a vector drawing is given back as it is
 
     def __len__(self) -> int:
         return len(self.frames)
 
     def __getitem__(self, i):
+        if self._files is not None:
+            return item_at(self, i, self._file)
         if isinstance(i, slice):
             return [self._one(f) for f in self.frames[i]]
         return self._one(self.frames[i])
 
     def __iter__(self):
+        if self._files is not None:
+            for i in range(len(self._files)):
+                yield self._file(i)
+            return
         for f in self.frames:
             yield self._one(f)
 

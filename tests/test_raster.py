@@ -394,9 +394,9 @@ def test_retarget_error_against_the_truth_png_gif_mp4(hop_png, hop_module):
         assert err["mp4"] <= 1.5 * err["svg"]
 
 
-def test_frames_are_traced_where_they_are_used(tmp_path, monkeypatch):
-    # reading a clip only decodes; each frame is traced when its parts are first asked for (in a
-    # worker, with several), as tracing it at once would
+def test_image_files_are_decoded_and_traced_where_they_are_used(tmp_path, monkeypatch):
+    # reading a folder of images decodes nothing: each file is decoded and traced when its
+    # frame's parts are first asked for (in a worker, with several), as tracing it at once would
     import pickle
 
     from svgretarget.io import tracing
@@ -411,8 +411,21 @@ def test_frames_are_traced_where_they_are_used(tmp_path, monkeypatch):
     monkeypatch.setattr(tracing, "trace_pixels", lambda *a: traced.append(1) or real(*a))
     frames = list(TracedFrames(open_frames(str(tmp_path)), settings))
     assert traced == [] and all(isinstance(d, DeferredDrawing) for d in frames)
+    assert len(pickle.dumps(frames)) < 2000  # paths travel, not pixels
     frames = pickle.loads(pickle.dumps(frames))
     at_once = [tracing.trace_frame(f, settings) for f in open_frames(str(tmp_path))]
     for a, b in zip(frames, at_once, strict=True):
         assert a.label == b.label and [p.label for p in a.parts] == [p.label for p in b.parts]
         assert all(np.array_equal(x, y) for pa, pb in zip(a.parts, b.parts) for x, y in zip(pa.contours, pb.contours))
+
+
+def test_frames_of_one_clip_are_traced_as_they_are_read(tmp_path):
+    # a GIF's frames are decoded in order: traced at once, a batch in flight holds outlines only
+    from svgretarget.stages.trace import TracedFrames
+
+    frames = moving_square(3)
+    Image.fromarray(frames[0]).save(tmp_path / "c.gif", save_all=True,
+                                    append_images=[Image.fromarray(f) for f in frames[1:]], duration=100)
+    traced = list(TracedFrames(open_frames(str(tmp_path / "c.gif")), TraceSettings()))
+    assert [type(d).__name__ for d in traced] == ["Drawing"] * 3
+    assert all(len(d.parts) == 1 and not hasattr(d, "pixels") for d in traced)

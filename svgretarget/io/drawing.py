@@ -83,6 +83,7 @@ class DeferredDrawing(Drawing):
     def parts(self) -> tuple:
         if self._parts is None:
             object.__setattr__(self, "_parts", tuple(self._make()))
+            object.__setattr__(self, "_make", None)  # what it was made from (pixels) can go
         return self._parts
 
 

@@ -97,6 +97,16 @@ def _pixels(im):
     return np.asarray(im.convert("RGBA" if has_alpha else "RGB"))
 
 
+def decode_file(path: str):
+    """The pixels of one image file (uint8, (H, W, 3) or (H, W, 4)), or :class:`InputError` naming it."""
+    Image = need("PIL.Image")
+    try:
+        with Image.open(path) as im:
+            return _pixels(im)
+    except Exception as exc:
+        raise InputError(f"{path}: cannot decode: {_one_line(exc)}") from None
+
+
 class RasterSource(Sequence):
     """Raster frames, decoded one at a time as they are asked for: ``len()`` is known up front,
     iteration yields :class:`RasterFrame` objects in order, ``page`` is the image size.
@@ -181,12 +191,12 @@ class RasterSource(Sequence):
 
     def _at(self, i: int):
         if self.kind == "files":
-            Image = need("PIL.Image")
             try:
-                with Image.open(self.files[i]) as im:
-                    return self._frame(i, _pixels(im))
-            except Exception as exc:
-                return self._bad(i, _one_line(exc))
+                return self._frame(i, decode_file(self.files[i]))
+            except InputError as exc:
+                if not self.tolerant:
+                    raise
+                return RasterFrame(self._label(i), (), self.files[i], str(exc), number=i + 1)
         return self.pick([i])[0]
 
     def pick(self, indices) -> list:
