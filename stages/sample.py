@@ -11,8 +11,8 @@ from svgretarget.config import KeyFrames, option
 from svgretarget.core.contour import arc_fraction, degenerate_reason, orient, resample, signed_area
 from svgretarget.core.fourier import descriptors
 from svgretarget.core.register import align_similarity
-from svgretarget.io.drawing import Drawing, Part
 from svgretarget.errors import InputError, NoUsableFrames
+from svgretarget.io.drawing import Drawing, Part
 from svgretarget.io.svgread import match_labels
 from svgretarget.pipeline import Job, PartLayout
 

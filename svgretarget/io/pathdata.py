@@ -59,10 +59,32 @@ def _read(d: str, pos: complex = 0j):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a zero-radius arc is drawn as a line (F.6.2), as SVG says
             return list(parse_path(d, current_pos=pos))
-    except AssertionError:  # svgpathtools cannot build an arc whose ends coincide (F.6.2 omits it)
-        raise InputError(f"path data {d[:40]!r}: an arc whose ends coincide") from None
+    except AssertionError:  # svgpathtools cannot build an arc whose ends coincide
+        return _read_empty_arcs(d, pos)
     except (ValueError, IndexError, TypeError, AttributeError) as exc:
         raise InputError(f"path data {d[:40]!r}: {str(exc).splitlines()[0][:80] or type(exc).__name__}") from None
+
+
+def _read_empty_arcs(d: str, pos: complex) -> list:
+    """:func:`_read` of path data with an arc whose two ends coincide, which SVG 1.1 (F.6.2)
+    says to omit and svgpathtools' ``Arc`` refuses: read again with each such arc as a line of
+    no length (a repeated point: the same drawing, and no node)."""
+    module = sys.modules[Arc.__module__]
+
+    def arc(start, radius, rotation, large_arc, sweep, end, *args, **kwargs):
+        if start == end:
+            return Line(start, end)
+        return Arc(start, radius, rotation, large_arc, sweep, end, *args, **kwargs)
+
+    module.Arc = arc  # parse_path builds arcs through this name; put back at once
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return list(parse_path(d, current_pos=pos))
+    except (AssertionError, ValueError, IndexError, TypeError, AttributeError) as exc:
+        raise InputError(f"path data {d[:40]!r}: {str(exc).splitlines()[0][:80] or type(exc).__name__}") from None
+    finally:
+        module.Arc = Arc
 
 
 def _subpaths(d: str) -> list[list]:

@@ -397,6 +397,7 @@ class _Reader:
         w = length(sw, None, vp)
         return sw if w is None else _fmt(w * s)
 
+
 #: A drawing command: path data with one draws a segment (a moveto alone, or with only
 #: closepaths, may draw nothing, and is sampled at once to tell).
 _DRAWS = re.compile(r"[LlHhVvCcSsQqTtAa]")

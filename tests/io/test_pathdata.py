@@ -113,7 +113,6 @@ def test_subpaths(d, sizes):
     ("10,10 L1,1", "does not begin with a moveto"),
     ("ZVM", "does not begin with a moveto"),  # svgpathtools: AttributeError on a None position
     ("M0,0 VM", "could not convert"),  # svgpathtools takes the M for V's number
-    ("M0,0 A5,5 0 1 0 0,0", "an arc whose ends coincide"),
 ])
 def test_errors_are_one_line_input_errors(d, says):
     from svgretarget.errors import InputError
@@ -121,6 +120,19 @@ def test_errors_are_one_line_input_errors(d, says):
     with pytest.raises(InputError) as info:
         polylines(d)
     assert says in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("arc", ["A5,5 0 1 0 10,0", "a5,5 0 1 0 0,0", "A5,5 0 0 1 10,10 A5,5 0 1 0 10,10"])
+def test_an_arc_whose_ends_coincide_is_omitted(arc):
+    # SVG 1.1 F.6.2: the same drawing as without it (svgpathtools' Arc refuses one)
+    import svgpathtools
+
+    plain = "M0,0 L10,0 L10,10 Z"
+    got = polylines(plain.replace("L10,0", "L10,0 " + arc))
+    want = polylines(plain.replace("L10,0", "L10,0 " + arc.rpartition(" A")[0] if arc.count("A") > 1 else "L10,0"))
+    assert len(got) == len(want) == 1 and got[0][1] and want[0][1]
+    assert np.array_equal(np.unique(got[0][0]), np.unique(want[0][0]))
+    assert svgpathtools.path.Arc is svgpathtools.Arc  # put back
 
 
 def test_a_zero_radius_arc_is_a_line_and_warns_nothing():
