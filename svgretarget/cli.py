@@ -282,6 +282,8 @@ def keys(
     method: str = typer.Option("greedy", "--method", help="greedy (forward selection and exchanges on the fit "
                                "error; measured better) or kmedoids."),
     samples: int = typer.Option(64, "--samples", min=16, help="Points per outline in the search."),
+    search_frames: int = typer.Option(240, "--search-frames", min=1, help="Choose among and score on at most "
+                                      "this many frames, spread evenly over a longer clip (the table is on all)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     force: bool = FORCE,
     skip_bad_frames: bool = SKIP,
@@ -292,7 +294,8 @@ def keys(
     if method not in ("greedy", "kmedoids"):
         raise typer.BadParameter("--method: greedy or kmedoids")
     try:
-        suggestion, source, page, skipped = kp.suggest(frames, k, method, samples, skip_bad=skip_bad_frames)
+        suggestion, source, page, skipped = kp.suggest(frames, k, method, samples, skip_bad=skip_bad_frames,
+                                                        search_frames=search_frames)
         kp.write_key_poses(out, suggestion, source, page, force)
     except SvgRetargetError as exc:
         _fail(exc)

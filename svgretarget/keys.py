@@ -76,9 +76,17 @@ class KeySuggestion:
     table: tuple  # ErrorRow per key count, frames as frame numbers
 
 
+#: Frames the search scores key sets on, at most: spread evenly over a longer clip. Each candidate
+#: set is fitted to every searched frame, so the search costs in proportion to them.
+SEARCH_FRAMES = 240
+
+
 def suggest(spec: str, k: int, method: str = "greedy", samples: int = 64, candidates: int | None = 48,
-            skip_bad: bool = False):
+            skip_bad: bool = False, search_frames: int = SEARCH_FRAMES):
     """Choose ``k`` key frames of the frames ``spec``; also the error with ``k - 2 .. k + 2`` keys.
+
+    The keys are chosen among, and scored on, at most ``search_frames`` frames spread evenly
+    over the clip; the error table is on every frame.
 
     Returns ``(KeySuggestion, frame source, page, skipped)``.
     """
@@ -90,12 +98,15 @@ def suggest(spec: str, k: int, method: str = "greedy", samples: int = 64, candid
     if k > f:
         raise InputError(f"{spec}: {f} usable frames, cannot choose {k} keys")
     counts = [c for c in range(k - 2, k + 3) if 1 <= c <= f]
-    sel = keyposes.select(search, k, method, upto=max(counts), candidates=candidates, counts=counts)
+    # the frames searched: all, or an even spread (their indices in the clip's usable frames)
+    among = np.unique(np.linspace(0, f - 1, min(f, max(search_frames, k))).round().astype(int))
+    sel = keyposes.select(search[among], k, method, upto=max(counts), candidates=candidates, counts=counts)
+    chosen_sets = {c: tuple(int(among[i]) for i in sel.keys(c)) for c in counts}
     table = []
     for c in counts:
-        row = keyposes.error_row(report, sel.keys(c))
+        row = keyposes.error_row(report, chosen_sets[c])
         table.append(keyposes.ErrorRow(c, tuple(numbers[i] for i in row.frames), row.mean, row.p90, row.max))
-    chosen = sel.keys(k)
+    chosen = chosen_sets[k]
     return (KeySuggestion(k, method, tuple(numbers[i] for i in chosen), tuple(labels[i] for i in chosen),
                           tuple(table)), source, page, skipped)
 

@@ -174,3 +174,17 @@ def test_keys_reads_raster_frames_too(tmp_path):
     assert res.returncode == 0, res.stderr
     assert "3 key poses" in res.stdout and out.read_text().count('inkscape:groupmode="layer"') >= 3
     assert np.isfinite([float(x) for x in res.stdout.split("\n")[3].split()[1:4]]).all()
+
+
+def test_a_long_clip_is_searched_on_an_even_spread_and_reported_on_every_frame(frames_file):
+    # 30 frames, 10 searched: the keys are among the spread, the table is over all 30 frames
+    from svgretarget import keys as kp
+
+    whole, *_ = kp.suggest(str(frames_file), 3)
+    spread, *_ = kp.suggest(str(frames_file), 3, search_frames=10)
+    among = set(int(i) + 1 for i in np.linspace(0, 29, 10).round())
+    assert set(spread.frames) <= among and len(spread.frames) == 3
+    search, report, *_ = kp.read_frames(str(frames_file), 64, 128)
+    row = next(r for r in spread.table if r.count == 3)
+    assert row.mean == pytest.approx(keyposes.error_row(report, [f - 1 for f in spread.frames]).mean)
+    assert row.mean <= 2 * next(r for r in whole.table if r.count == 3).mean  # still a good set
