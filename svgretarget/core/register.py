@@ -119,6 +119,7 @@ def align_similarity(main: np.ndarray, max_turn: float = MAX_TURN) -> tuple[np.n
         scale[i], translation[i], _ = _nearest_upright(main[0], main[i], max_turn)
     return scale, translation
 
+
 def apply_similarity(desc: np.ndarray, scale, translation) -> np.ndarray:
     """Descriptors (K, ..., N) of each key's outlines moved by its similarity ``z -> s * z + t``
     (the mean, term 0, is the only one translated)."""
