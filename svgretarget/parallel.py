@@ -11,14 +11,19 @@ from .errors import NoUsableFrames, StageError, SvgRetargetError
 from .job import Job
 
 
-def call_stage(step, cls, stage, job: Job) -> Job:
-    """``stage(job)``, its failures as one :class:`StageError` naming the stage, its result checked."""
+def _guarded(step, method, job: Job):
+    """``method(job)``, its failures as one :class:`StageError` naming the stage."""
     try:
-        out = stage(job)
+        return method(job)
     except SvgRetargetError:
         raise
     except Exception as exc:
         raise StageError(f"stage {step.use!r} failed: {type(exc).__name__}: {exc}") from exc
+
+
+def call_stage(step, cls, stage, job: Job) -> Job:
+    """``stage(job)``, its failures as one :class:`StageError` naming the stage, its result checked."""
+    out = _guarded(step, stage, job)
     if not isinstance(out, Job):
         raise StageError(f"stage {step.use!r} returned {type(out).__name__}, expected a Job")
     return out
@@ -50,7 +55,7 @@ def run_batch(part: Job, stages: list | None = None, provided: set | None = None
     if sink is not None:
         step, cls, stage = sink
         t0 = time.perf_counter()
-        fields["prepared"] = stage.prepare(part)
+        fields["prepared"] = _guarded(step, stage.prepare, part)
         log.append((cls.name, time.perf_counter() - t0))
     return fields, log, part.skipped
 

@@ -1,4 +1,5 @@
 import dataclasses
+import os
 import textwrap
 
 import pytest
@@ -365,3 +366,55 @@ def test_tracking_windows_follow_frame_numbers_not_batches():
     (w, c), = tracking_windows(part, 16)
     assert [part_numbers[i] for i in range(w.start, w.stop)] == [numbers[i] for i in range(win[1][0].start, win[1][0].stop)]
     assert [part_numbers[i] for i in range(w.start, w.stop)][c] == chunks[1]
+
+
+def _write_stage():
+    return StageRegistry.installed().get("write")
+
+
+class _Counting(_write_stage()):
+    """The write stage, its prepare() marked with the batch it saw (module level: workers get it
+    through pickling)."""
+
+    name = "counting"
+    seen: list = []
+
+    def prepare(self, job):
+        return (job.frame_offset, len(job.frames), os.getpid()), super().prepare(job)
+
+    def add(self, state, job):
+        mark, inner = job.prepared
+        type(self).seen.append(mark)
+        super().add(state, dataclasses.replace(job, prepared=inner))
+
+
+class _Failing(_write_stage()):
+    name = "failing"
+
+    def prepare(self, job):
+        raise ValueError("no room")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_sinks_prepare_runs_with_the_batch_and_its_failure_names_the_stage(hop, workers):
+    # prepare() runs where the batch was computed (a worker with two); what it gives reaches
+    # add() as job.prepared, and an error in it is one StageError naming the stage
+    from svgretarget.config import parse_job
+    from svgretarget.pipeline import Job, run_from
+
+    installed = StageRegistry.installed()
+    _many_frames(hop, 12)
+    registry = StageRegistry({**{n: installed.get(n) for n in installed.names()}, "counting": _Counting,
+                              "failing": _Failing})
+    data = {"source": {"keys": "source_keys.svg", "frames": "many.svg"}, "target": {"keys": "target_keys.svg"},
+            "output": {"animation": "out/anim.svg"},
+            "pipeline": ["load", "sample", "register", "fourier", "multiscale", "retarget", "counting"]}
+    _Counting.seen = []
+    spec = dataclasses.replace(parse_job(data, str(hop), "test", registry), workers=workers)
+    run_from(Job(spec=spec), registry, batch=128)
+    assert [m[:2] for m in _Counting.seen] == [(start, min(128, 288 - start)) for start in range(0, 288, 128)]
+    assert all((m[2] == os.getpid()) == (workers == 1) for m in _Counting.seen)
+    data["pipeline"][-1] = "failing"
+    spec = dataclasses.replace(parse_job(data, str(hop), "test", registry), workers=workers, force=True)
+    with pytest.raises(StageError, match="stage 'failing' failed: ValueError: no room"):
+        run_from(Job(spec=spec), registry, batch=128)
