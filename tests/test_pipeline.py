@@ -418,3 +418,27 @@ def test_a_sinks_prepare_runs_with_the_batch_and_its_failure_names_the_stage(hop
     spec = dataclasses.replace(parse_job(data, str(hop), "test", registry), workers=workers, force=True)
     with pytest.raises(StageError, match="stage 'failing' failed: ValueError: no room"):
         run_from(Job(spec=spec), registry, batch=128)
+
+
+def test_a_folder_of_frame_files_in_workers_draws_what_the_layered_file_draws(hop):
+    # files are read with deferred parts too: sampled in the workers, the same path data out
+    import re
+
+    from svgretarget.pipeline import Job, run_from
+
+    _many_frames(hop, 12)
+    text = (hop / "many.svg").read_text()
+    head = text[: text.index(">", text.index("<svg")) + 1]
+    folder = hop / "files"
+    folder.mkdir()
+    for i, layer in enumerate(re.findall(r"  <g .*?</g>\n", text, flags=re.S)):
+        layer = layer.replace('style="display:none"', "")  # a hidden layer is a pose; a hidden group is not
+        (folder / f"f{i + 1:03d}.svg").write_text(head + layer + "</svg>\n")
+    run_from(Job(spec=_job(hop, "layered")), batch=128)
+    spec = _job(hop, "folder", workers=2)
+    spec = dataclasses.replace(spec, source=dataclasses.replace(spec.source, frames=str(folder)))
+    run_from(Job(spec=spec), batch=128)
+    paths = lambda out: [re.findall(r' d="([^"]*)"', p.read_text())  # noqa: E731
+                         for p in sorted((hop / out / "frames").glob("frame-*.svg"))]
+    a, b = paths("layered"), paths("folder")
+    assert len(a) == len(b) == 288 and a == b
