@@ -67,29 +67,29 @@ cat >"$INKSCAPE_PROFILE_DIR/keys/default.xml" <<'KEYS'
 </keys>
 KEYS
 
+# The id of the first visible window whose name matches $1, waiting up to 60 s while Inkscape runs.
+window() {
+  local id
+  for _ in $(seq 120); do
+    id=$(xdotool search --onlyvisible --name "$1" 2>/dev/null | head -n 1 || true)
+    [ -n "$id" ] && { echo "$id"; return 0; }
+    kill -0 "$inkscape_pid" 2>/dev/null || { cat "$work/inkscape.log" >&2; echo "$0: Inkscape exited" >&2; exit 1; }
+    sleep 0.5
+  done
+  cat "$work/inkscape.log" >&2
+  echo "$0: no $2 after 60 s" >&2
+  exit 1
+}
+
 # Inkscape on the document; once its window is up, the shortcut opens the dialog.
 inkscape "$work/hop.svg" >"$work/inkscape.log" 2>&1 &
 inkscape_pid=$!
-main=
-for _ in $(seq 120); do
-  main=$(xdotool search --onlyvisible --name ' - Inkscape$' 2>/dev/null | head -n 1 || true)
-  [ -n "$main" ] && break
-  kill -0 "$inkscape_pid" 2>/dev/null || { cat "$work/inkscape.log" >&2; echo "$0: Inkscape exited" >&2; exit 1; }
-  sleep 0.5
-done
-[ -n "$main" ] || { cat "$work/inkscape.log" >&2; echo "$0: no Inkscape window after 60 s" >&2; exit 1; }
+main=$(window ' - Inkscape$' "Inkscape window")
 sleep 2  # let it finish loading the document
 xdotool windowfocus --sync "$main"
 xdotool key --clearmodifiers ctrl+shift+alt+F12
 
-win=
-for _ in $(seq 120); do
-  win=$(xdotool search --onlyvisible --name '^Retarget' 2>/dev/null | head -n 1 || true)
-  [ -n "$win" ] && break
-  kill -0 "$inkscape_pid" 2>/dev/null || { cat "$work/inkscape.log" >&2; echo "$0: Inkscape exited" >&2; exit 1; }
-  sleep 0.5
-done
-[ -n "$win" ] || { cat "$work/inkscape.log" >&2; echo "$0: no window named Retarget after 60 s" >&2; exit 1; }
+win=$(window '^Retarget' "window named Retarget")
 sleep 2  # let the dialog draw itself
 
 mkdir -p "$(dirname "$out")"

@@ -51,6 +51,20 @@ def _outlines(drawing, names) -> list[tuple[tuple[str, int], np.ndarray]]:
     return out
 
 
+def leading_outlines(drawing, names) -> list[tuple[tuple[str, int], np.ndarray]]:
+    """:func:`_outlines` of the reference drawing (the first key), the largest first: the
+    similarity is searched on it first."""
+    ref = _outlines(drawing, names)
+    main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
+    return [ref[main]] + ref[:main] + ref[main + 1:]
+
+
+def key_samples(ref, keys, names, n: int) -> np.ndarray:
+    """Every key's closed outlines in the reference's order (``ref``: :func:`leading_outlines`
+    of ``keys[0]``), each resampled to ``n`` points: shape (K, P, n)."""
+    return np.stack([[resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])] for d in keys])
+
+
 def _match(reference, other, drawing, ref_drawing) -> list[np.ndarray]:
     """``other``'s outlines in ``reference``'s order: by part label when unique and alike, else order."""
     if len(other) != len(reference):
@@ -145,11 +159,8 @@ class Sample:
     def _source(self, job: Job, n: int) -> Job:
         names = job.spec.source.parts
         keys = job.source_keys.layers
-        ref = _outlines(keys[0], names)
-        # the largest outline leads: the similarity is searched on it first
-        main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
-        ref = [ref[main]] + ref[:main] + ref[main + 1:]
-        src = np.stack([[resample(z, n) for z in _match(ref, _outlines(d, names), d, keys[0])] for d in keys])
+        ref = leading_outlines(keys[0], names)
+        src = key_samples(ref, keys, names, n)
         if isinstance(job.spec.source.keys, KeyFrames) and job.spec.source.keys.align:
             scale, move = key_alignment(src)
             src = scale[:, None, None] * src + move[:, None, None]

@@ -31,9 +31,8 @@ def read_frames(spec: str, search_samples: int = 64, report_samples: int = 128, 
                 skip_bad: bool = False):
     """The frames' descriptors at two sample counts and their labels, the frames read one at a
     time (``(search (F, P, n1), report (F, P, n2), labels, frame numbers, page, skipped)``)."""
-    from .core.contour import signed_area
     from .io.frames import open_frames
-    from .stages.sample import _match, _outlines
+    from .stages.sample import _match, _outlines, leading_outlines
     from .stages.trace import TraceConfig, TracedFrames
 
     # any frames input, raster too (traced with the trace stage's default settings)
@@ -45,9 +44,7 @@ def read_frames(spec: str, search_samples: int = 64, report_samples: int = 128, 
             if d.error:
                 raise InputError(d.error)
             if ref is None:
-                ref = _outlines(d, None)
-                main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
-                ref = [ref[main]] + ref[:main] + ref[main + 1:]
+                ref = leading_outlines(d, None)
                 ref_drawing = d
             outlines = _match(ref, _outlines(d, None), d, ref_drawing)
         except InputError as exc:
@@ -162,14 +159,9 @@ def key_similarities(poses: list, samples: int = 256) -> tuple[np.ndarray, np.nd
     """The similarity ``z -> scale * z + translation`` of each chosen frame onto the first, as the
     ``sample`` stage finds it for ``source.keys: {frames: [...]}`` (at its default sample count):
     ``(scale, translation)``, each (K,)."""
-    from .core.contour import signed_area
-    from .stages.sample import _match, _outlines, key_alignment
+    from .stages.sample import key_alignment, key_samples, leading_outlines
 
-    ref = _outlines(poses[0], None)
-    main = int(np.argmax([abs(float(signed_area(z))) for _, z in ref]))
-    ref = [ref[main]] + ref[:main] + ref[main + 1:]
-    src = np.array([[resample(z, samples) for z in _match(ref, _outlines(d, None), d, poses[0])] for d in poses])
-    return key_alignment(src)
+    return key_alignment(key_samples(leading_outlines(poses[0], None), poses, None, samples))
 
 
 def aligned_poses(poses: list, samples: int = 256) -> list:
