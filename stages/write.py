@@ -20,7 +20,7 @@ from svgretarget.errors import InputError
 from svgretarget.io import manifest, motion
 from svgretarget.io.lottieout import KeyframeStore, closing_keyframes, keyframes, lottie_pieces
 from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, animation_pieces, atomic_write, layered_shell,
-                                   metadata, with_path_data)
+                                   metadata, path_data)
 from svgretarget.outputs import (first_knots, fitted_curves, frame_ids, motion_of, output_digest_of, output_parts,
                                  plan_knots, same_knots)
 from svgretarget.pipeline import BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, StageRegistry, row_batches
@@ -49,26 +49,50 @@ class _Pending:
     shape: tuple = ()  # of one frame's row
     rows: int = 0
     knots: list | None = None
-    batches: list = dataclasses.field(default_factory=list)  # (start, stop, [(offset, shape, knots)] per contour)
+    # per batch: (start, stop, [(offset, shape, knots)] per contour or None for polygons,
+    # (offset, size) of its path data in ``data`` or None)
+    batches: list = dataclasses.field(default_factory=list)
+    data: Any = None  # a temporary binary file of path data formatted where batches were computed
 
     def read(self, start: int, stop: int) -> np.ndarray:
         size = int(np.prod(self.shape))
         self.store.seek(start * size * np.dtype(complex).itemsize)
         return np.fromfile(self.store, dtype=complex, count=(stop - start) * size).reshape((-1,) + self.shape)
 
-    def keep_fits(self, start: int, curves: list, knots: list) -> None:
-        """Keep a batch's Béziers, fitted with ``knots``, for the write to take if the knots
-        are still those at the end."""
-        entries = []
-        for ctrl, k in zip(curves, knots):
-            self.fits.seek(0, os.SEEK_END)
-            entries.append((self.fits.tell(), ctrl.shape, k))
-            np.ascontiguousarray(ctrl, dtype=complex).tofile(self.fits)
-        self.batches.append((start, start + curves[0].shape[0], entries))
+    def keep(self, count: int, curves: list | None, knots: list | None, data: list | None) -> None:
+        """Keep a batch of ``count`` frames' Béziers, fitted with ``knots``, and its path data
+        formatted from them (when given), for the write to take if the knots are still those at
+        the end."""
+        entries = None
+        if curves is not None:
+            entries = []
+            for ctrl, k in zip(curves, knots):
+                self.fits.seek(0, os.SEEK_END)
+                entries.append((self.fits.tell(), ctrl.shape, k))
+                np.ascontiguousarray(ctrl, dtype=complex).tofile(self.fits)
+        span = None
+        if data is not None:
+            # path data holds no line end: one line per part, frame after frame
+            text = "\n".join("\n".join(ds) for ds in data).encode("utf-8")
+            self.data.seek(0, os.SEEK_END)
+            span = (self.data.tell(), len(text))
+            self.data.write(text)
+        self.batches.append((self.rows, self.rows + count, entries, span))
+
+    def formatted(self, entries: list | None, span: tuple | None, parts: int) -> list | None:
+        """A batch's path data per frame (a list of ``parts`` strings each), if it was formatted
+        from the Béziers the final knots give; else None."""
+        if span is None or (entries is not None and any(k is not self.knots[c] for c, (_, _, k) in enumerate(entries))):
+            return None
+        self.data.seek(span[0])
+        lines = self.data.read(span[1]).decode("utf-8").split("\n")
+        return [lines[i:i + parts] for i in range(0, len(lines), parts)]
 
     def curves(self, rows: np.ndarray, entries: list) -> list:
         """A batch's Béziers with the final knots: as kept, or fitted again where knots were added
         after it."""
+        if entries is None:
+            return None
         out = []
         for c, (offset, shape, knots) in enumerate(entries):
             if knots is self.knots[c]:
@@ -77,6 +101,15 @@ class _Pending:
             else:
                 out.append(fitted_curves(rows[:, c:c + 1], self.knots[c:c + 1])[0])
         return out
+
+
+@dataclass(frozen=True)
+class _Prepared:
+    """The part of the write of one batch done where the batch was computed."""
+
+    knots: list | None  # per contour (Béziers; None for polygons)
+    curves: list | None  # per contour, control points (F, S, 4)
+    data: list  # per frame, each part's path data formatted from ``curves`` (or the polygons)
 
 
 class Write:
@@ -116,38 +149,50 @@ class Write:
         if (out.video or out.png) and out.side_by_side and job.spec.source is None:
             raise InputError("output.side_by_side: needs the source frames, which a saved motion does not hold; "
                              "run the whole job (svgretarget run) for side-by-side renders")
-        return _Pending(tempfile.TemporaryFile(prefix="svgretarget-"), tempfile.TemporaryFile(prefix="svgretarget-"))
+        store, fits, data = (tempfile.TemporaryFile(prefix="svgretarget-") for _ in range(3))
+        return _Pending(store, fits=fits, data=data)
 
-    def prepare(self, job: Job):
-        """A batch's knots and Béziers planned from the keys' knots alone: what :meth:`add` would
-        find for it as the first batch. Needs only the batch, so the runner calls it where the
-        batch was computed (in a worker, when there are several)."""
-        if self.config.curves != "bezier":
-            return None
-        return plan_knots(job.result_desc, self.config.tolerance, first_knots(job, self.config.corner))
+    def prepare(self, job: Job) -> _Prepared:
+        """A batch's knots and Béziers planned from the keys' knots alone (what :meth:`add`
+        would find for it as the first batch), and its frames' path data formatted from them.
+        Needs only the batch, so the runner calls it where the batch was computed (in a worker,
+        when there are several)."""
+        layout = job.target_layout
+        if self.config.curves == "bezier":
+            count = job.result_desc.shape[0]
+            knots, curves = plan_knots(job.result_desc, self.config.tolerance, first_knots(job, self.config.corner))
+            frames = (output_parts(layout, r, curves=curves) for r in range(count))
+        else:
+            knots = curves = None
+            frames = (output_parts(layout, r, polygons=job.result) for r in range(job.result.shape[0]))
+        prec = self.config.precision
+        return _Prepared(knots, curves, [[path_data(p.contours, prec, p.closed) for p in parts] for parts in frames])
 
     def add(self, state: _Pending, job: Job) -> None:
         """Keep a batch's retargeted rows (descriptors for Béziers, else the polygons)."""
         rows = job.result_desc if self.config.curves == "bezier" else job.result
+        planned = job.prepared
+        data = None if planned is None else planned.data
+        curves = None
         if self.config.curves == "bezier":
-            planned = job.prepared
             if state.knots is None:
                 planned = planned if planned is not None else self.prepare(job)
-                state.knots, curves = planned
+                state.knots, curves, data = planned.knots, planned.curves, planned.data
             else:
                 # a contour whose batch, planned alone, came to the knots planned so far has the
                 # Béziers that planning on from them gives: the same knots, fitted the same way
                 knots, curves = [], []
                 for c, k in enumerate(state.knots):
-                    if planned is not None and same_knots(planned[0][c], k):
+                    if planned is not None and same_knots(planned.knots[c], k):
                         knots.append(k)
-                        curves.append(planned[1][c])
+                        curves.append(planned.curves[c])
                     else:
                         more, (ctrl,) = plan_knots(rows[:, c:c + 1], self.config.tolerance, [k])
                         knots.append(more[0])
                         curves.append(ctrl)
+                        data = None  # formatted from other Béziers
                 state.knots = knots
-            state.keep_fits(state.rows, curves, state.knots)
+        state.keep(rows.shape[0], curves, state.knots, data)
         state.shape = rows.shape[1:]
         np.ascontiguousarray(rows, dtype=complex).tofile(state.store)
         state.rows += rows.shape[0]
@@ -157,8 +202,8 @@ class Write:
         try:
             return self._write(state, job)
         finally:
-            state.store.close()
-            state.fits.close()
+            for fh in (state.store, state.fits, state.data):
+                fh.close()
 
     def _write(self, state: _Pending, job: Job) -> Job:
         out = job.spec.output
@@ -210,9 +255,10 @@ class Write:
         layers and the Lottie keyframes go to temporary files. Returns the first frame's parts
         and those files.
 
-        A thread writes the files (the renames of atomic writes wait on the file system) while
-        this one formats the next frames; the bytes and the order of the manifest do not depend
-        on it.
+        The path data comes formatted from where each batch was computed (:meth:`prepare`), unless
+        knots were added after that batch; a thread writes the files (the renames of atomic writes
+        wait on the file system) while this one fills in the next frames. The bytes and the order
+        of the manifest depend on neither.
         """
         out = job.spec.output
         prec = self.config.precision
@@ -224,25 +270,30 @@ class Write:
         pending: collections.deque = collections.deque()
         with ThreadPoolExecutor(1, thread_name_prefix="svgretarget-write") as pool:
             try:
-                spans = state.batches or [(s, min(s + BATCH, state.rows), None) for s in range(0, state.rows, BATCH)]
-                for start, stop, entries in spans:
+                for start, stop, entries, span in state.batches:
                     rows = state.read(start, stop)
-                    if self.config.curves == "bezier":
-                        curves = state.curves(rows, entries)
-                        frames = [output_parts(job.target_layout, r, curves=curves, knots=state.knots)
-                                  for r in range(rows.shape[0])]
-                    else:
-                        frames = [output_parts(job.target_layout, r, polygons=rows) for r in range(rows.shape[0])]
-                    for r, parts in enumerate(frames):
+                    curves = state.curves(rows, entries)
+                    data = state.formatted(entries, span, len(job.target_layout))
+
+                    def parts_of(r):
+                        if curves is None:
+                            return output_parts(job.target_layout, r, polygons=rows)
+                        return output_parts(job.target_layout, r, curves=curves, knots=state.knots)
+
+                    for r in range(rows.shape[0]):
                         i = start + r
-                        parts = with_path_data(parts, prec)
+                        # the Lottie keyframes and the first frame's templates need the parts;
+                        # the other outputs only their path data
+                        parts = parts_of(r) if (keys is not None or first is None or data is None) else None
+                        ds = data[r] if data is not None else [path_data(p.contours, prec, p.closed) for p in parts]
                         if first is None:
-                            first, template = parts, FrameTemplate(job.page, parts, meta)
-                            layer = LayerTemplate(parts) if layers else None
+                            first = [dataclasses.replace(p, d=d) for p, d in zip(parts, ds)]
+                            template = FrameTemplate(job.page, first, meta)
+                            layer = LayerTemplate(first) if layers else None
                             values = [files.enter_context(open(os.path.join(tmp, f"values-{j}"), "w+",
                                                                encoding="utf-8"))
-                                      for j in range(len(parts))] if out.animation else []
-                        text = template.fill([p.d for p in parts]) if (out.frames or renders) else None
+                                      for j in range(len(first))] if out.animation else []
+                        text = template.fill(ds) if (out.frames or renders) else None
                         if renders:
                             for path, data in renders.frame(i, text):
                                 pending.append((path, pool.submit(atomic_write, path, data)))
@@ -252,10 +303,10 @@ class Write:
                             # the queue short
                             while pending and (len(pending) > 32 or pending[0][1].done()):
                                 done.add(pending[0][0], pending.popleft()[1].result())
-                        for fh, p in zip(values, parts):
-                            fh.write(p.d if i == 0 else ";" + p.d)
+                        for fh, d in zip(values, ds):
+                            fh.write(d if i == 0 else ";" + d)
                         if layers:
-                            layers.write(layer.fill([p.d for p in parts], labels[i], i))
+                            layers.write(layer.fill(ds, labels[i], i))
                         if keys:
                             keys.add(keyframes(parts, i, prec, self.config.interpolate))
                         job.tick("write", i + 1, state.rows)

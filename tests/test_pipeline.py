@@ -121,6 +121,41 @@ def test_batches_give_the_bytes_of_one_pass(hop):
     assert dict(batched.log).keys() == dict(whole.log).keys()
 
 
+def test_path_data_formatted_with_knots_that_changed_after_it_is_formatted_again(hop, monkeypatch):
+    # a batch's path data is formatted where it was computed, from the knots planned so far; a
+    # later batch that needs more knots makes it stale, and the frames are written as one pass
+    # writes them
+    import re
+
+    import svgretarget.stages.write as sio
+    from svgretarget.config import parse_job
+    from svgretarget.pipeline import Job, run_from
+
+    text = (hop / "source_frames.svg").read_text()
+    head, rest = text.split("\n", 2)[0:2], text.split("\n", 2)[2]
+    layers = re.findall(r"  <g .*?</g>\n", rest[: rest.rindex("</svg>")], flags=re.S)
+    # the first batch holds three poses only; the later ones every pose
+    order = [i % 3 for i in range(128)] + list(range(24)) * 6
+    (hop / "many.svg").write_text("\n".join(head) + "\n" + "".join(layers[i] for i in order) + "</svg>\n")
+    used = []
+    formatted = sio._Pending.formatted
+    monkeypatch.setattr(sio._Pending, "formatted",
+                        lambda self, *a: used.append(formatted(self, *a) is not None) or formatted(self, *a))
+    trees = {}
+    for out, batch, tolerance in (("whole", 0, 0.005), ("batched", 128, 0.005), ("kept", 128, 0.1)):
+        data = {"source": {"keys": "source_keys.svg", "frames": "many.svg"}, "target": {"keys": "target_keys.svg"},
+                "output": {"frames": f"{out}/frames", "animation": f"{out}/anim.svg"},
+                "pipeline": ["load", "sample", "register", "fourier", "multiscale", "retarget",
+                             {"use": "write", "with": {"tolerance": tolerance}}]}
+        used.clear()
+        run_from(Job(spec=parse_job(data, str(hop), "test")), batch=batch)
+        trees[out] = (_tree(hop / out), list(used))
+    assert trees["batched"][1] == [False] * 3  # the first batch's knots did not last
+    assert trees["kept"][1] == [True] * 3  # at the default tolerance they did
+    a, b = trees["whole"][0], trees["batched"][0]
+    assert len(a) == len(order) + 1 and a.keys() == b.keys() and all(a[k] == b[k] for k in a)
+
+
 def test_a_batch_of_bad_frames_only_is_skipped_and_the_rest_written(hop):
     from svgretarget.pipeline import Job, run_from
 
