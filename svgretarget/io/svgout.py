@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import os
 import re
@@ -31,8 +32,10 @@ class OutPart:
 
 
 def with_path_data(parts: list[OutPart], precision: int) -> list[OutPart]:
-    """The parts with their path data formatted once, for outputs that share them."""
-    return [dataclasses.replace(p, d=path_data(p.contours, precision, p.closed)) for p in parts]
+    """The parts with their path data formatted once, for outputs that share them (all the parts'
+    numbers at once: see :func:`_path_texts`)."""
+    texts = _path_texts([(p.contours, p.closed) for p in parts], precision)
+    return [dataclasses.replace(p, d=d) for p, d in zip(parts, texts)]
 
 
 def _num(v: float, precision: int) -> str:
@@ -49,7 +52,15 @@ def path_data(contours, precision: int = 3, closed=()) -> str:
 
     Every polygon of N points gives the same command structure, so any two outputs of the same
     part interpolate in an ``<animate attributeName="d">`` (SVG 1.1 section 19.2.9).
+
+    Each coordinate is written as :func:`_pairs` writes it (``repr`` of the rounded value, without
+    ``.0`` or ``-0``).
     """
+    return _path_texts([(contours, closed)], precision)[0]
+
+
+def _repr_path_data(contours, precision: int, closed) -> str:
+    """:func:`path_data`, a number at a time by :func:`_pairs`."""
     out = []
     for i, z in enumerate(contours):
         z = np.asarray(z)
@@ -70,6 +81,115 @@ def _pairs(z: np.ndarray, precision: int) -> list[str]:
     # repr of a rounded float is its shortest decimal; only whole numbers keep a ".0" to drop
     text = ("%r,%r " * (xy.size // 2)) % tuple(xy.tolist())
     return text.replace(".0,", ",").replace(".0 ", " ").split()
+
+
+#: Largest precision :func:`_path_texts` writes by arithmetic (``10**precision`` and every
+#: rounded value times it are exact in a double).
+_MAX_PRECISION = 15
+
+
+def _path_texts(paths, precision: int) -> list[str]:
+    """:func:`path_data` of each ``(contours, closed)`` of ``paths``, every number formatted at once.
+
+    A coordinate ``v`` rounds to the integer ``k = rint(v * 10**precision)`` (what ``np.round``
+    computes before it divides), written here digit by digit with ``precision`` places, trailing
+    zeros and a bare point dropped. While ``|k| < 10**15``, ``k / 10**precision`` is the double
+    nearest that decimal and its shortest repr is that decimal, so the text is :func:`_pairs`'
+    exactly. Repr turns to exponents below ``1e-4``: such values, larger or non-finite ones,
+    empty paths or contours and precisions past 15 take :func:`_repr_path_data`.
+    """
+    shapes = tuple(tuple((np.ndim(z), np.size(z)) for z in contours) + (tuple(closed),) for contours, closed in paths)
+    if (not paths or not 0 <= precision <= _MAX_PRECISION
+            or not all(len(s) > 1 and all(size for _, size in s[:-1]) for s in shapes)):
+        return [_repr_path_data(c, precision, cl) for c, cl in paths]
+    xy = np.concatenate([np.ravel(z) for contours, _ in paths for z in contours]).astype(complex, copy=False)
+    k = np.rint(xy.view(np.float64)[_layout(shapes)[0]] * 10.0**precision)
+    a = np.abs(k)
+    top = a.max()
+    if not top < 1e15 or (precision > 4 and np.any((a > 0) & (a < 10.0 ** (precision - 4)))):
+        return [_repr_path_data(c, precision, cl) for c, cl in paths]
+    chars, keep, places = _template(shapes, max(precision + 1, len(str(int(top)))), precision)
+    chars, keep = chars.copy(), keep.copy()
+    whole = places.size - precision
+    # a character per row and a number per column: each operation runs along all the numbers
+    np.less(k, 0, out=keep[1])  # a sign; -0.0 is not below 0
+    q = np.floor(a / places[:, None])  # (D, n): a // 10**e for each place e, D digits
+    digit = q + ord("0")
+    digit[1:] -= 10 * q[:-1]
+    chars[2:2 + whole], chars[3 + whole:-2] = digit[:whole], digit[whole:]
+    np.greater_equal(q[:whole - 1], 1, out=keep[2:1 + whole])  # no leading zeros
+    if precision:  # the point and each decimal stay while a decimal from there on is not zero
+        rest = a - q[whole - 1:-1] * places[whole - 1:-1, None]  # (precision, n): a % 10**(precision - i)
+        np.not_equal(rest, 0, out=keep[3 + whole:-2])
+        keep[2 + whole] = keep[3 + whole]
+    return chars.T[keep.T].tobytes().decode("ascii").split("\n")
+
+
+@functools.lru_cache(maxsize=64)
+def _layout(shapes: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """Which numbers paths of these shapes write, and the text around each.
+
+    Parameters
+    ----------
+    shapes : tuple over the paths of tuples
+        Each contour's ``(ndim, size)`` (a polygon (N,) or Béziers (S, 4)), then the path's
+        ``closed``.
+
+    Returns
+    -------
+    take : int ndarray, shape (n,)
+        The ``x, y`` written, in order, of the contours' points raveled together (as floats): a
+        polygon's points; a Bézier's first point, then each segment's ``P1 P2 P3``.
+    around : uint8 ndarray, shape (n, 3)
+        The character before each number (``M`` starting a subpath), after it (``,`` after x, a
+        space, ``C`` after a Bézier's first point, ``Z`` closing a subpath) and a newline ending
+        a path but the last; 0 for none.
+    """
+    take, around = [], []
+    start = 0
+    for shape in shapes:
+        closed = shape[-1]
+        for i, (ndim, size) in enumerate(shape[:-1]):
+            xy = start + np.arange(2 * size)
+            if ndim == 2:  # each segment's P0 but the first is the segment before's P3
+                xy = np.concatenate([xy[:2], xy.reshape(-1, 8)[:, 2:].ravel()])
+            c = np.zeros((xy.size, 3), dtype=np.uint8)
+            c[0, 0] = ord("M")
+            c[0::2, 1], c[1::2, 1] = ord(","), ord(" ")
+            if ndim == 2:
+                c[1, 1] = ord("C")
+            c[-1, 1] = ord("Z") if (not closed or closed[i]) else 0
+            take.append(xy)
+            around.append(c)
+            start += 2 * size
+        around[-1][-1, 2] = ord("\n")
+    around[-1][-1, 2] = 0
+    return np.concatenate(take), np.concatenate(around)
+
+
+@functools.lru_cache(maxsize=64)
+def _template(shapes: tuple, digits: int, precision: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The characters of the numbers of paths of these shapes (see :func:`_layout`), ``digits``
+    digits each, ``precision`` of them decimals, with all but the digits in place.
+
+    Returns
+    -------
+    chars : uint8 ndarray, shape (digits + 5, n)
+        Per number (a column): the character before, a minus sign, the integer digits, the
+        point, the decimals, the character after and the newline.
+    keep : bool ndarray, shape (digits + 5, n)
+        Which characters are written: those around that are not 0, and the units digit.
+    places : ndarray, shape (digits,)
+        ``10**(digits - 1) .. 1``.
+    """
+    around = _layout(shapes)[1]
+    whole = digits - precision
+    chars = np.zeros((digits + 5, around.shape[0]), dtype=np.uint8)
+    chars[0], chars[1], chars[2 + whole], chars[-2:] = around[:, 0], ord("-"), ord("."), around[:, 1:].T
+    keep = chars > 0
+    keep[1:-2] = False
+    keep[1 + whole] = True
+    return chars, keep, 10.0 ** np.arange(digits - 1, -1, -1)
 
 
 def atomic_write(path: str, text) -> str:

@@ -116,3 +116,80 @@ def test_coordinates_are_short_and_exact_to_the_precision(points, precision):
     for text, v in zip(numbers, np.column_stack([z.real, z.imag]).ravel()):
         assert abs(float(text) - v) <= 0.5 * 10.0**-precision * (1 + 1e-9) + 1e-9 * abs(v)
         assert text != "-0" and not re.search(r"\.\d*0$|\.$", text), text
+
+
+def _reference_path_data(contours, precision, closed=()):
+    """Path data a number at a time: ``repr`` of ``np.round``, without ``.0`` and ``-0``."""
+    def num(v):
+        s = repr(float(np.round(v, precision)) + 0.0)
+        return s[:-2] if s.endswith(".0") else s
+
+    out = []
+    for i, z in enumerate(contours):
+        pts = [z[0, 0]] + list(z[:, 1:].ravel()) if z.ndim == 2 else list(z)
+        xy = [f"{num(p.real)},{num(p.imag)}" for p in pts]
+        end = "Z" if not closed or closed[i] else ""
+        out.append("M" + (xy[0] + "C" + " ".join(xy[1:]) if z.ndim == 2 else " ".join(xy)) + end)
+    return "".join(out)
+
+
+EDGES = [0.0, -0.0, -0.004, 0.004, -0.005, 0.005, 0.0005, -0.0015, 1e-7, -1e-7, 1e-4, 5e-5, 0.00015, 1.5e-4,
+         2.9996, -2.9996, 999.9996, -999.9996, 0.5, 1.5, 2.5, -0.5, 100.0, -100.0, 1e14, 1e15, 1e16, -1e17,
+         123456789.123456, 0.1 + 0.2, 1 / 3, -2 / 3, 4503599627370497.0, 1e-300, float("inf")]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(0, 14), st.booleans(), st.booleans())
+def test_path_data_matches_a_number_at_a_time(seed, precision, bezier, closed):
+    from svgretarget.io.svgout import path_data
+
+    rng = np.random.default_rng(seed)
+    size = 4 * int(rng.integers(1, 6)) if bezier else int(rng.integers(1, 12))
+    scale = 10.0 ** rng.uniform(-8, 17 if rng.random() < 0.2 else 4, size=2 * size)
+    v = rng.choice([-1.0, 1.0], size=2 * size) * scale
+    v = np.where(rng.random(2 * size) < 0.3, rng.choice(EDGES[:-1], size=2 * size), v)
+    v = np.where(rng.random(2 * size) < 0.2, np.round(v, precision), v)  # exact decimals, whole numbers
+    z = (v[0::2] + 1j * v[1::2]).reshape((-1, 4) if bezier else (-1,))
+    contours = [z, z[::-1] * 0.5]
+    flags = (closed, True)
+    assert path_data(contours, precision, flags) == _reference_path_data(contours, precision, flags)
+
+
+def test_path_data_edge_values_at_every_precision():
+    from svgretarget.io.svgout import path_data
+
+    v = np.array(EDGES + [-x for x in EDGES])
+    z = np.empty(v.size // 2, dtype=complex)
+    z.real, z.imag = v[0::2], v[1::2]
+    for precision in range(0, 17):
+        for c in (z, z[:32].reshape(-1, 4), z[np.abs(z) < 1e14]):
+            assert path_data([c], precision) == _reference_path_data([c], precision), precision
+
+
+def test_with_path_data_formats_each_part_as_alone():
+    rng = np.random.default_rng(5)
+    bez = rng.normal(size=(6, 4)) * 300 + 1j * rng.normal(size=(6, 4))
+    poly = rng.normal(size=9) * 0.01 + 1j * rng.normal(size=9)
+    parts = [OutPart("a", (bez, poly), closed=(True, False)), OutPart("b", (poly,)),
+             OutPart("c", (bez[::-1, ::-1], bez[:2]), closed=(False, True))]
+    for precision in (0, 2, 3, 6):
+        for p in with_path_data(parts, precision):
+            assert p.d == _reference_path_data(p.contours, precision, p.closed)
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.integers(0, 2**32 - 1), st.integers(0, 9))
+def test_path_data_by_arithmetic_matches_a_number_at_a_time(monkeypatch, seed, precision):
+    from svgretarget.io import svgout
+
+    def refused(*args):
+        raise AssertionError("took the number-at-a-time path")
+
+    monkeypatch.setattr(svgout, "_repr_path_data", refused)  # values it writes by arithmetic
+    rng = np.random.default_rng(seed)
+    v = rng.choice([-1.0, 1.0], size=64) * 10.0 ** rng.uniform(-1, 5, size=64)
+    v = np.where(rng.random(64) < 0.3, np.round(v, int(rng.integers(0, precision + 1))), v)
+    z = v[0::2] + 1j * v[1::2]
+    contours = [z.reshape(-1, 4), z[::-1]]
+    assert svgout.path_data(contours, precision, (True, False)) == _reference_path_data(contours, precision,
+                                                                                        (True, False))
