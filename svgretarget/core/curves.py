@@ -262,9 +262,12 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
     w = mask.astype(float)
     rho = t0 * np.conj(t3)  # (F, S): the turn between the two ends' tangents
     fixed0, fixed3 = ~free0, ~free3
+    q = tau.shape[-1]
+    design = np.empty(p0.shape + (2 * q, 4))  # the refits' least squares, reused by each
     for step in range(reparametrise + 1):
         m = 1 - tau
-        b1, b2 = 3 * tau * m * m * w, 3 * tau * tau * m * w  # the Bernstein basis (masked)
+        tau3 = 3 * tau
+        b1, b2 = tau3 * m * m * w, tau3 * tau * m * w  # the Bernstein basis (masked)
         y = z * w - (m * m * (1 + 2 * tau) * w) * p0[..., None] - (tau * tau * (3 - 2 * tau) * w) * p3[..., None]
         if step == 0:
             # the normal equations of the handles x = (a, b, c, d), P1 = P0 + t0 (a + ib) and
@@ -285,15 +288,14 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
             # may slide along the curve, as the nearest point does
             turn = np.conj(tangent)
             u, v, yt = t0[..., None] * turn, t3[..., None] * turn, y * turn
-            q = tau.shape[-1]
             # the columns of P1 = P0 + t0 (a + ib), P2 = P3 - t3 (c + id) along the curve (rows
-            # :q, weighed by SLIDE) and across it (rows q:)
-            design = np.empty(tau.shape[:-1] + (2 * q, 4))
+            # :q, weighed by SLIDE) and across it (rows q:), each product written in place
             bu, bv = b1 * SLIDE, b2 * SLIDE
-            design[..., :q, 0], design[..., :q, 1] = bu * u.real, -bu * u.imag
-            design[..., :q, 2], design[..., :q, 3] = -bv * v.real, bv * v.imag
-            design[..., q:, 0], design[..., q:, 1] = b1 * u.imag, b1 * u.real
-            design[..., q:, 2], design[..., q:, 3] = -b2 * v.imag, -b2 * v.real
+            nbu, nbv, nb2 = -bu, -bv, -b2
+            for col, (f, h) in enumerate(((bu, u.real), (nbu, u.imag), (nbv, v.real), (bv, v.imag))):
+                np.multiply(f, h, out=design[..., :q, col])
+            for col, (f, h) in enumerate(((b1, u.imag), (b1, u.real), (nb2, v.imag), (nb2, v.real))):
+                np.multiply(f, h, out=design[..., q:, col])
             target = np.concatenate([yt.real * SLIDE, yt.imag], axis=-1)[..., None]
             across = np.swapaxes(design, -1, -2)
             g = across @ design
@@ -313,7 +315,7 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
         p1 = p0 + t0 * (x[..., 0] + 1j * x[..., 1])
         p2 = p3 - t3 * (x[..., 2] + 1j * x[..., 3])
         ctrl = np.stack([p0, p1, p2, p3], axis=-1)
-        tau, tangent, at = _nearest(ctrl, z, tau)
+        tau, tangent, at = _nearest(ctrl, z, tau, tangent=step < reparametrise)  # no refit after the last
         dev = np.max(np.abs(at - z) * w, axis=-1)
         if step == 0:
             best, best_dev = ctrl, dev
@@ -338,10 +340,11 @@ def _power(ctrl: np.ndarray) -> tuple:
     return c0, 3 * (c1 - c0), 3 * (c2 - 2 * c1 + c0), c3 - 3 * c2 + 3 * c1 - c0
 
 
-def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray,
+             tangent: bool = True) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """:data:`NEWTON` Newton steps of each parameter ``tau`` (F, S, Q) toward the point of the
-    Bézier ``ctrl`` (F, S, 4) nearest ``z``, kept in ``[0, 1]``; and the unit tangent and the
-    point there."""
+    Bézier ``ctrl`` (F, S, 4) nearest ``z``, kept in ``[0, 1]``; and the unit tangent (None
+    unless ``tangent``) and the point there."""
     k0, k1, k2, k3 = _power(ctrl)
     for _ in range(NEWTON):
         d2 = 2 * k2 + 6 * tau * k3
@@ -351,8 +354,11 @@ def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray) -> tuple[np.ndarr
         den = (d1 * np.conj(d1)).real + (e * np.conj(d2)).real
         step = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
         tau = np.clip(tau - step, 0.0, 1.0)
+    at = k0 + tau * (k1 + tau * (k2 + tau * k3))
+    if not tangent:
+        return tau, None, at
     d1 = k1 + tau * (2 * k2 + 3 * tau * k3)
-    return tau, _unit(d1, ctrl[..., None, 3] - ctrl[..., None, 0]), k0 + tau * (k1 + tau * (k2 + tau * k3))
+    return tau, _unit(d1, ctrl[..., None, 3] - ctrl[..., None, 0]), at
 
 
 #: Newton steps toward each sample's nearest point on the Bézier, per refit.

@@ -137,3 +137,16 @@ def test_open_path_knots_mirror_about_the_turn_back():
     assert knots.open and 0.0 in knots.u and 0.5 in knots.u
     assert np.allclose(np.sort((1.0 - knots.u) % 1.0), knots.u)
     assert knots.cusp[knots.u == 0.0].all() and knots.cusp[knots.u == 0.5].all()
+
+
+def test_nearest_without_the_tangent_moves_the_parameters_alike():
+    from svgretarget.core.curves import _nearest
+
+    rng = np.random.default_rng(3)
+    ctrl = rng.normal(size=(2, 5, 4)) + 1j * rng.normal(size=(2, 5, 4))
+    z = rng.normal(size=(2, 5, 7)) + 1j * rng.normal(size=(2, 5, 7))
+    tau = rng.uniform(size=(2, 5, 7))
+    t1, tangent, at1 = _nearest(ctrl, z, tau)
+    t2, none, at2 = _nearest(ctrl, z, tau, tangent=False)
+    assert none is None and np.array_equal(t1, t2) and np.array_equal(at1, at2)
+    assert np.allclose(np.abs(tangent), 1)
