@@ -20,7 +20,7 @@ from svgretarget.errors import InputError
 from svgretarget.io import manifest, motion
 from svgretarget.io.lottieout import KeyframeStore, closing_keyframes, keyframes, lottie_pieces
 from svgretarget.io.svgout import (FrameTemplate, LayerTemplate, animation_pieces, atomic_write, layered_shell,
-                                   metadata, path_data)
+                                   frames_path_data, metadata, path_data)
 from svgretarget.outputs import (first_knots, fitted_curves, frame_ids, motion_of, output_digest_of, output_parts,
                                  plan_knots, same_knots)
 from svgretarget.pipeline import BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, StageRegistry, row_batches
@@ -165,8 +165,7 @@ class Write:
         else:
             knots = curves = None
             frames = (output_parts(layout, r, polygons=job.result) for r in range(job.result.shape[0]))
-        prec = self.config.precision
-        return _Prepared(knots, curves, [[path_data(p.contours, prec, p.closed) for p in parts] for parts in frames])
+        return _Prepared(knots, curves, frames_path_data(list(frames), self.config.precision))
 
     def add(self, state: _Pending, job: Job) -> None:
         """Keep a batch's retargeted rows (descriptors for Béziers, else the polygons)."""

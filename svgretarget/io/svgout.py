@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import hashlib
 import os
@@ -27,15 +26,16 @@ class OutPart:
     contours: tuple  # per subpath: polygon (N,) or cubic Bézier control points (S, 4), complex
     style: tuple = ()
     closed: tuple = ()  # per contour; empty means all closed
-    d: str = ""  # the path data, when already formatted (see :func:`with_path_data`)
+    d: str = ""  # the path data, when already formatted (see :func:`frames_path_data`)
     nodetypes: str = ""  # Inkscape's sodipodi:nodetypes of the path data (Béziers), for the layered file
 
 
-def with_path_data(parts: list[OutPart], precision: int) -> list[OutPart]:
-    """The parts with their path data formatted once, for outputs that share them (all the parts'
-    numbers at once: see :func:`_path_texts`)."""
-    texts = _path_texts([(p.contours, p.closed) for p in parts], precision)
-    return [dataclasses.replace(p, d=d) for p, d in zip(parts, texts)]
+def frames_path_data(frames: list[list[OutPart]], precision: int) -> list[list[str]]:
+    """Each frame's parts' path data (for outputs that share them), the numbers of all the
+    frames formatted at once: a batch of 256 frames costs about what 170 formatted alone do (see
+    :func:`_path_texts`)."""
+    texts = iter(_path_texts([(p.contours, p.closed) for parts in frames for p in parts], precision))
+    return [[next(texts) for _ in parts] for parts in frames]
 
 
 def _num(v: float, precision: int) -> str:

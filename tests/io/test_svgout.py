@@ -3,12 +3,14 @@ path data, the frame numbers and labels), and every frame only fills the slots. 
 must give, byte for byte, the documents svgwrite builds element by element with the real values
 (escaping of labels and styles included)."""
 
+import dataclasses
+
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from svgretarget.io.svgout import (INKSCAPE_NS, SODIPODI_NS, OutPart, animation_svg, frame_svg, layered_svg,
-                                   metadata, with_path_data)
+from svgretarget.io.svgout import (INKSCAPE_NS, SODIPODI_NS, OutPart, animation_svg, frame_svg, frames_path_data,
+                                   layered_svg, metadata)
 from svgretarget.io.svgread import Page
 
 import svgwrite
@@ -91,7 +93,7 @@ def test_filled_templates_match_svgwrite_built_whole(labels, styles, frame_label
     for _ in range(4):
         parts = [OutPart(lab, (rng.normal(size=(5, 4)) * 50 + 1j * rng.normal(size=(5, 4)) * 50,),
                          tuple(styles[i].items())) for i, lab in enumerate(labels)]
-        frames.append(with_path_data(parts, 3))
+        frames.append([dataclasses.replace(p, d=d) for p, d in zip(parts, frames_path_data([parts], 3)[0])])
     m = metadata("0.1.0", "ab" * 8) if meta else None
     assert frame_svg(page, frames[0], 3, m) == oracle_frame(page, frames[0], m)
     assert layered_svg(page, frames, frame_labels, 3, m) == oracle_layered(page, frames, frame_labels, m)
@@ -166,15 +168,22 @@ def test_path_data_edge_values_at_every_precision():
             assert path_data([c], precision) == _reference_path_data([c], precision), precision
 
 
-def test_with_path_data_formats_each_part_as_alone():
+def test_frames_path_data_formats_each_part_as_alone():
     rng = np.random.default_rng(5)
     bez = rng.normal(size=(6, 4)) * 300 + 1j * rng.normal(size=(6, 4))
     poly = rng.normal(size=9) * 0.01 + 1j * rng.normal(size=9)
     parts = [OutPart("a", (bez, poly), closed=(True, False)), OutPart("b", (poly,)),
              OutPart("c", (bez[::-1, ::-1], bez[:2]), closed=(False, True))]
     for precision in (0, 2, 3, 6):
-        for p in with_path_data(parts, precision):
-            assert p.d == _reference_path_data(p.contours, precision, p.closed)
+        for p, d in zip(parts, frames_path_data([parts], precision)[0]):
+            assert d == _reference_path_data(p.contours, precision, p.closed)
+
+    # a batch of frames at once: each frame's parts as alone, a frame of tiny values among them
+    frames = [parts, parts[1:], [OutPart("d", (poly * 1e-9,))], parts[:1]]
+    for precision in (0, 3, 6):
+        got = frames_path_data(frames, precision)
+        assert [len(ds) for ds in got] == [len(f) for f in frames]
+        assert got == [[_reference_path_data(p.contours, precision, p.closed) for p in f] for f in frames]
 
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
