@@ -8,11 +8,13 @@ form); arcs are sampled from the centre form svgpathtools computes (SVG 1.1 appe
 
 from __future__ import annotations
 
+import math
 import re
+import sys
 import warnings
 from dataclasses import dataclass
-
-import sys
+from functools import lru_cache
+from itertools import chain
 
 import numpy as np
 
@@ -51,6 +53,9 @@ _BAD = re.compile(r"[^MmZzLlHhVvCcSsQqTtAa0-9eE.+\-\s,]")
 #: ``M`` starts a new subpath at the closed one's start).
 _CUT = re.compile(r"(?=[Mm])|(?<=[Zz])")
 _AFTER_Z = re.compile(r"[Zz]\s*[^\sMm]")
+#: The ASCII characters ``_BAD`` lets through: plain path data is checked against them with
+#: ``bytes.translate``, a fifth of the regex's time on a long path.
+_ALLOWED = bytes(c for c in range(128) if not _BAD.match(chr(c)))
 
 
 def _read(d: str, pos: complex = 0j):
@@ -89,7 +94,7 @@ def _read_empty_arcs(d: str, pos: complex) -> list:
 
 def _subpaths(d: str) -> list[list]:
     """The segments of each subpath, in order (subpaths without segments left out)."""
-    bad = _BAD.search(d)
+    bad = None if d.isascii() and not d.encode().translate(None, _ALLOWED) else _BAD.search(d)
     if bad:
         raise InputError(f"path data {d[:40]!r}: unexpected {bad.group(0)!r}")
     d = d.strip(" \t\n\r\f,")
@@ -103,7 +108,7 @@ def _subpaths(d: str) -> list[list]:
         if not out or s.start != out[-1][-1].end:
             out.append([])
         out[-1].append(s)
-    if len(out) == d.count("M") + d.count("m") and not _AFTER_Z.search(d):
+    if len(out) == d.count("M") + d.count("m") and not _after_z(d):
         return out
     # a subpath starting where the last ended, an empty one, or commands after a Z: one subpath at
     # a time, each from the position the last left (a zero lineto marks where that is)
@@ -119,6 +124,18 @@ def _subpaths(d: str) -> list[list]:
         if len(segs) > 1:
             out.append(segs[:-1])
     return out
+
+
+def _after_z(d: str) -> bool:
+    """``_AFTER_Z.search(d)``, tried only where ``d`` has a Z (found by ``str.find``): the regex
+    alone scans the whole of a long path for one."""
+    for z in "Zz":
+        i = d.find(z)
+        while i >= 0:
+            if _AFTER_Z.match(d, i):
+                return True
+            i = d.find(z, i + 1)
+    return False
 
 
 def _as_tuple(seg) -> tuple:
@@ -161,48 +178,89 @@ def _arc_length(arc: Arc) -> float:
     return float(np.sum(np.abs(np.diff(_arc_points(arc, np.linspace(0.0, 1.0, 17))))))
 
 
-def _sample(segs: list, density: int, nodes: bool = False):
-    """Every sample of one subpath, without its end point: a line gives its start, a curve
-    ``count`` points at t = j / count, its count in proportion to its length (at least 8).
+def _controls(segs: list) -> tuple[np.ndarray, list, list, dict]:
+    """One subpath's segments as cubic control points, in one pass.
 
-    With ``nodes``, also the subpath's nodes (see :func:`polylines`)."""
-    rows = []  # cubic control points; lines and quadratics exactly as cubics
-    curve = []
-    quads, arcs = {}, []
+    Returns
+    -------
+    ctrl : complex ndarray, shape (S, 4)
+        Each segment's cubic control points: lines and quadratics exactly as cubics, an arc as
+        its start four times (it is sampled from its centre form instead).
+    lines, arcs : list of int
+        The lines' indices (one sample each) and the arcs'.
+    own : dict
+        Lengths that are not the cubic control polygon's: a quadratic's own control polygon and
+        an arc's length (:func:`_arc_length`), by index.
+    """
+    if all(type(s) is CubicBezier for s in segs):  # the common case: straight into one array
+        flat = chain.from_iterable([(s.start, s.control1, s.control2, s.end) for s in segs])
+        return np.fromiter(flat, complex, 4 * len(segs)).reshape(-1, 4), [], [], {}
+    rows, lines, arcs, own = [], [], [], {}
     for j, s in enumerate(segs):
         kind = type(s)
         if kind is CubicBezier:
             rows.append((s.start, s.control1, s.control2, s.end))
         elif kind is Line:
             rows.append((s.start, s.start, s.end, s.end))
+            lines.append(j)
         elif kind is QuadraticBezier:
             a, c, b = s.start, s.control, s.end
             rows.append((a, a + 2 * (c - a) / 3, b + 2 * (c - b) / 3, b))
-            quads[j] = abs(c - a) + abs(b - c)  # its own control polygon, not the cubic's
+            own[j] = abs(c - a) + abs(b - c)
         else:
             rows.append((s.start,) * 4)
             arcs.append(j)
-        curve.append(kind is not Line)
-    ctrl = np.array(rows, dtype=complex)
-    lengths = np.abs(np.diff(ctrl, axis=1)).sum(axis=1)
-    for j, n in quads.items():
-        lengths[j] = n
-    for j in arcs:
-        lengths[j] = _arc_length(segs[j])
-    total = float(lengths.sum()) or 1.0
-    counts = np.where(curve, np.clip(np.ceil(density * lengths / total), 8, 4 * density), 1).astype(int)
-    # every sample of every segment at once: its segment and its parameter t = j / count
-    seg = np.repeat(np.arange(len(rows)), counts)
-    t = (np.arange(seg.size) - np.repeat(np.cumsum(counts) - counts, counts)) / counts[seg]
+            own[j] = _arc_length(s)
+    return np.array(rows, dtype=complex), lines, arcs, own
+
+
+@lru_cache(maxsize=None)
+def _basis(count: int) -> np.ndarray:
+    """The factors of the cubic's Bernstein form at t = j / count, j < count, as complex (so no
+    cast per product): rows ``u, 3t, u u, 3u, t, t t`` (u = 1 - t), shape (6, count)."""
+    t = np.arange(count) / count
     u = 1 - t
-    c = ctrl[seg]
-    z = u * u * (u * c[:, 0] + 3 * t * c[:, 1]) + t * t * (3 * u * c[:, 2] + t * c[:, 3])
+    return np.array([u, 3 * t, u * u, 3 * u, t, t * t], dtype=complex)
+
+
+def _sample(segs: list, density: int, nodes: bool = False):
+    """Every sample of one subpath, without its end point: a line gives its start, a curve
+    ``count`` points at t = j / count, its count in proportion to its length (at least 8).
+
+    Parameters
+    ----------
+    segs : list of svgpathtools segments, length S
+        One subpath, each segment starting where the last ended.
+    density : int
+        Samples for the whole subpath.
+    nodes : bool
+        Also give the subpath's nodes (see :func:`_nodes`).
+
+    Returns
+    -------
+    complex ndarray, shape (M,)
+        The samples; with ``nodes``, ``(samples, (index, turn))``.
+    """
+    ctrl, lines, arcs, own = _controls(segs)
+    lengths = np.abs(np.diff(ctrl, axis=1)).sum(axis=1)
+    for j, n in own.items():
+        lengths[j] = n
+    total = float(lengths.sum()) or 1.0
+    # np.clip's NaN and bounds, in two ufuncs; a NaN count fails in np.repeat as before
+    counts = np.minimum(np.maximum(np.ceil(density * lengths / total), 8), 4 * density).astype(int)
+    counts[lines] = 1
+    sizes = counts.tolist()
+    b = np.concatenate([_basis(k) for k in sizes], axis=1)
+    c = np.repeat(ctrl.T, counts, axis=1)  # (4, M): each segment's points once per sample
+    # u u (u c0 + 3t c1) + t t (3u c2 + t c3), in the order of the scalar form
+    z = b[2] * (b[0] * c[0] + b[1] * c[1]) + b[5] * (b[3] * c[2] + b[4] * c[3])
+    starts = np.cumsum(counts) - counts
     for j in arcs:
-        at = seg == j
-        z[at] = _arc_points(segs[j], t[at])
+        at = slice(starts[j], starts[j] + sizes[j])
+        z[at] = _arc_points(segs[j], b[4, at].real)
     if not nodes:
         return z
-    return z, _nodes(segs, ctrl, arcs, np.cumsum(counts) - counts, lengths)
+    return z, _nodes(segs, ctrl, arcs, starts, lengths)
 
 
 def _ends(ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -221,12 +279,14 @@ def _nodes(segs: list, ctrl: np.ndarray, arcs: list, starts: np.ndarray, lengths
         eps = 1e-6
         p = _arc_points(segs[j], np.array([0.0, eps, 1.0 - eps, 1.0]))
         t0[j], t1[j] = p[1] - p[0], p[3] - p[2]
-    keep = np.flatnonzero(lengths > 0)
-    if keep.size == 0:
-        return np.zeros(0, dtype=int), np.zeros(0)
-    t0, t1 = t0[keep], t1[keep]
-    before = np.roll(t1, 1)
-    return starts[keep], np.degrees(np.abs(np.angle(t0 * np.conj(before))))
+    keep = lengths > 0
+    if not keep.all():
+        keep = np.flatnonzero(keep)
+        if keep.size == 0:
+            return np.zeros(0, dtype=int), np.zeros(0)
+        t0, t1, starts = t0[keep], t1[keep], starts[keep]
+    w = t0 * np.conj(np.concatenate((t1[-1:], t1[:-1])))  # each start against the end before
+    return starts, np.degrees(np.abs(np.arctan2(w.imag, w.real)))
 
 
 def polylines(d: str, density: int = 1024, nodes: bool = False) -> list[tuple]:
@@ -241,9 +301,11 @@ def polylines(d: str, density: int = 1024, nodes: bool = False) -> list[tuple]:
     out = []
     for segs in _subpaths(d):
         z, (index, turn) = _sample(segs, density, nodes=True)  # the nodes cost next to nothing
-        if not np.all(np.isfinite(z)):
+        scale = float(np.max(np.abs(z)))
+        # a NaN or infinity makes the largest |z| one; finite points may overflow |z| too
+        if not math.isfinite(scale) and not np.all(np.isfinite(z)):
             raise InputError("path data gives NaN or infinite coordinates")
-        closed = _closes(segs, float(np.max(np.abs(z))))
+        closed = _closes(segs, scale)
         if not closed:
             z = np.append(z, segs[-1].end)
             turn = turn.copy()
