@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from functools import lru_cache
+
 import numpy as np
 
 
@@ -76,15 +79,32 @@ def resample_at(points: np.ndarray, fractions: np.ndarray) -> np.ndarray:
     -------
     complex ndarray, shape (N,)
     """
+    return _at(points, np.mod(np.asarray(fractions, dtype=float), 1.0))
+
+
+def _at(points: np.ndarray, turns: np.ndarray) -> np.ndarray:
+    """:func:`resample_at` of fractions ``turns`` (N,) already in [0, 1)."""
     pts = np.asarray(points, dtype=complex)
-    closed = np.append(pts, pts[:1])
-    seg = np.abs(np.diff(closed))
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    m = pts.shape[0]
+    closed = np.empty(m + 1, dtype=complex)
+    closed[:m] = pts
+    closed[m] = pts[0] if m else 0  # nothing to close: zero length below
+    cum = np.empty(m + 1)  # chord lengths from the first vertex
+    cum[0] = 0.0
+    np.cumsum(np.abs(closed[1:] - closed[:-1]), out=cum[1:])
     length = cum[-1]
     if not np.isfinite(length) or length <= 0:
         raise ValueError("contour has zero length")
-    s = np.mod(np.asarray(fractions, dtype=float), 1.0) * length
+    s = turns * length
     return np.interp(s, cum, closed.real) + 1j * np.interp(s, cum, closed.imag)
+
+
+@lru_cache(maxsize=None)
+def _turns(n: int) -> np.ndarray:
+    """``j / n`` for j < n, shape (n,), shared: read-only."""
+    out = np.arange(n) / n
+    out.flags.writeable = False
+    return out
 
 
 def resample(points: np.ndarray, n: int) -> np.ndarray:
@@ -108,7 +128,7 @@ def resample(points: np.ndarray, n: int) -> np.ndarray:
     >>> resample(square, 8).round(3).tolist()
     [0j, (0.5+0j), (1+0j), (1+0.5j), (1+1j), (0.5+1j), 1j, 0.5j]
     """
-    return resample_at(points, np.arange(n) / n)
+    return _at(points, _turns(int(n)))
 
 
 def degenerate_reason(points: np.ndarray, rel_tol: float = 1e-9) -> str | None:
@@ -121,14 +141,18 @@ def degenerate_reason(points: np.ndarray, rel_tol: float = 1e-9) -> str | None:
     pts = np.asarray(points, dtype=complex)
     if pts.size == 0:
         return "it has no points"
-    if not np.all(np.isfinite(pts)):
+    rel = pts - pts[0]
+    dist = np.abs(rel)
+    i = int(np.argmax(dist))
+    span = float(dist[i])
+    # a NaN or infinity in the points makes the largest distance one (so may an overflow)
+    if not math.isfinite(span) and not np.all(np.isfinite(pts)):
         return "it has NaN or infinite coordinates"
-    span = float(np.max(np.abs(pts - pts[0])))
     if span == 0.0:
         return "it is a single point (zero length)"
     # distance of every point from the line through the first point and the farthest one
-    far = pts[np.argmax(np.abs(pts - pts[0]))] - pts[0]
-    off = np.abs(((pts - pts[0]) * np.conj(far / abs(far))).imag)
+    far = rel[i]
+    off = np.abs((rel * np.conj(far / abs(far))).imag)
     if float(np.max(off)) <= rel_tol * span:
         return "all its points lie on one line (zero area)"
     return None
