@@ -82,8 +82,8 @@ def path_to_polylines(d: str, density: int = 1024, nodes: bool = False) -> list[
     """
     from .pathdata import polylines
 
-    low = d.lower()
-    if "nan" in low or "inf" in low:
+    # both words have an n: most path data has none, and is not lowered to look
+    if ("n" in d or "N" in d) and ("nan" in d.lower() or "inf" in d.lower()):
         raise InputError(f"path data {d[:40]!r} has NaN or infinite numbers")
     try:
         with np.errstate(all="ignore"):

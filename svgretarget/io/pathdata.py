@@ -242,13 +242,14 @@ def _sample(segs: list, density: int, nodes: bool = False):
         The samples; with ``nodes``, ``(samples, (index, turn))``.
     """
     ctrl, lines, arcs, own = _controls(segs)
-    lengths = np.abs(np.diff(ctrl, axis=1)).sum(axis=1)
+    lengths = np.abs(ctrl[:, 1:] - ctrl[:, :-1]).sum(axis=1)  # the control polygon's
     for j, n in own.items():
         lengths[j] = n
     total = float(lengths.sum()) or 1.0
     # np.clip's NaN and bounds, in two ufuncs; a NaN count fails in np.repeat as before
     counts = np.minimum(np.maximum(np.ceil(density * lengths / total), 8), 4 * density).astype(int)
-    counts[lines] = 1
+    if lines:
+        counts[lines] = 1
     sizes = counts.tolist()
     b = np.concatenate([_basis(k) for k in sizes], axis=1)
     c = np.repeat(ctrl.T, counts, axis=1)  # (4, M): each segment's points once per sample
@@ -265,8 +266,13 @@ def _sample(segs: list, density: int, nodes: bool = False):
 
 def _ends(ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Start and end tangents of cubics (S, 4): the first control point apart from each end."""
-    start = np.where(ctrl[:, 1] != ctrl[:, 0], ctrl[:, 1], np.where(ctrl[:, 2] != ctrl[:, 0], ctrl[:, 2], ctrl[:, 3]))
-    end = np.where(ctrl[:, 2] != ctrl[:, 3], ctrl[:, 2], np.where(ctrl[:, 1] != ctrl[:, 3], ctrl[:, 1], ctrl[:, 0]))
+    start, end = ctrl[:, 1].copy(), ctrl[:, 2].copy()
+    at = start == ctrl[:, 0]
+    if at.any():  # a handle on its node (a line, a quadratic's end): the next point along
+        start[at] = np.where(ctrl[at, 2] != ctrl[at, 0], ctrl[at, 2], ctrl[at, 3])
+    at = end == ctrl[:, 3]
+    if at.any():
+        end[at] = np.where(ctrl[at, 1] != ctrl[at, 3], ctrl[at, 1], ctrl[at, 0])
     return start - ctrl[:, 0], ctrl[:, 3] - end
 
 
