@@ -141,7 +141,8 @@ def degenerate_reason(points: np.ndarray, rel_tol: float = 1e-9) -> str | None:
     pts = np.asarray(points, dtype=complex)
     if pts.size == 0:
         return "it has no points"
-    rel = pts - pts[0]
+    with np.errstate(invalid="ignore"):  # a NaN or infinity is told below, as one
+        rel = pts - pts[0]
     dist = np.abs(rel)
     i = int(np.argmax(dist))
     span = float(dist[i])

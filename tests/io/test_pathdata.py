@@ -155,3 +155,78 @@ def test_svgpathtools_is_imported_without_holding_scipy_integrate_back_afterward
             "print(len(p.polylines('M0,0 C1,1 2,1 3,0 A1,1 0 0 1 5,0 Z')))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
+
+
+def test_an_all_cubic_subpath_is_read_as_the_mixed_one_reads_its_cubics():
+    # the all-cubic subpath goes straight into one array; a line among them takes the general loop
+    from svgretarget.io.pathdata import _controls, _read
+
+    segs = _read("M0,0 C1,2 3,4 5,6 C7,8 9,-1 -2,-3.5 L0,0")
+    cubic, lines, arcs, own = _controls(segs[:2])
+    mixed, mixed_lines, _, _ = _controls(segs)
+    assert cubic.shape == (2, 4) and (lines, arcs, own) == ([], [], {}) and mixed_lines == [2]
+    assert cubic.tobytes() == mixed[:2].tobytes()
+    assert mixed[2].tolist() == [-2 - 3.5j, -2 - 3.5j, 0j, 0j]
+
+
+def test_samples_of_a_cubic_are_its_bernstein_form_at_j_over_count():
+    from svgretarget.io.pathdata import _basis, _read, _sample
+
+    t = np.arange(13) / 13
+    u = 1 - t
+    assert _basis(13).tobytes() == np.array([u, 3 * t, u * u, 3 * u, t, t * t], dtype=complex).tobytes()
+    (seg,) = _read("M0,0 C1,2 3,-4 5,6")
+    z = _sample([seg], 13)
+    p0, p1, p2, p3 = seg.bpoints()
+    assert z.tobytes() == (u * u * (u * p0 + 3 * t * p1) + t * t * (3 * u * p2 + t * p3)).tobytes()
+
+
+@pytest.mark.parametrize("d", ["M0,0 C1,1 2,1 3,0 Q4,-2 5,0 A2,1 30 0 1 9,0 L9,-3 Z",
+                               "M0,0 h10 v10 h-10 z m20,0 q5,5 10,0 t10,0 z",
+                               "M0,0 C0,0 10,0 10,0 C10,10 10,10 0,10 Z"])
+def test_nodes_of_mixed_segments_and_handles_on_their_nodes(d):
+    # corners turn 90 degrees; a cubic whose handles sit on its nodes runs on to the next point
+    for z, closed, nodes in polylines(d, nodes=True):
+        assert closed and nodes.index[0] == 0 and np.all(np.diff(nodes.index) > 0)
+        assert np.all((nodes.turn >= 0) & (nodes.turn <= 180))
+    if d.startswith("M0,0 C0,0"):
+        assert np.allclose(nodes.turn, [90, 90, 90])
+
+
+@pytest.mark.parametrize("d, found", [("M0,0 L1,1 Z", False), ("M0,0 L1,1 Z M2,2 L3,3 z", False),
+                                      ("M0,0 L1,1 Z L2,2", True), ("M0,0 L1,1 z \n 2,2", True),
+                                      ("M0,0 L1,1 Z  m2,2 Z 3,3", True), ("M0,0 L1,1", False)])
+def test_a_command_after_a_closepath_is_found_where_the_regex_finds_it(d, found):
+    from svgretarget.io.pathdata import _AFTER_Z, _after_z
+
+    assert _after_z(d) is found is bool(_AFTER_Z.search(d))
+
+
+@pytest.mark.parametrize("d, says", [("M0,0 L1,1\u2003L2,0 Z", None), ("M0,0 L1,1 \u00e9", "unexpected '\u00e9'"),
+                                     ("M0,0 L1,1\x1fL2,0 Z", None), ("M0,0 L1,1 L2;0", "unexpected ';'")])
+def test_characters_are_checked_as_the_regex_checks_them(d, says):
+    # ASCII path data is checked with bytes.translate, anything else with the regex; both agree
+    from svgretarget.errors import InputError
+
+    if says is None:
+        assert polylines(d)
+        return
+    with pytest.raises(InputError, match=says):
+        polylines(d)
+
+
+@pytest.mark.parametrize("d", ["M0,0 LNaN,1", "M0,0 L1,inf", "M0,0 L-Infinity,0", "M0,0 Lnan,0"])
+def test_nan_and_infinity_in_path_data_are_named(d):
+    from svgretarget.errors import InputError
+    from svgretarget.io.geometry import path_to_polylines
+
+    with pytest.raises(InputError, match="NaN or infinite numbers"):
+        path_to_polylines(d)
+
+
+def test_samples_that_overflow_are_refused():
+    from svgretarget.errors import InputError
+    from svgretarget.io.geometry import path_to_polylines
+
+    with pytest.raises(InputError, match="path data gives NaN or infinite coordinates"):
+        path_to_polylines("M0,0 C7e307,0 7e307,0 0,1")  # 3 t c1 overflows; the lengths do not
