@@ -83,7 +83,17 @@ def resample_at(points: np.ndarray, fractions: np.ndarray) -> np.ndarray:
 
 
 def _at(points: np.ndarray, turns: np.ndarray) -> np.ndarray:
-    """:func:`resample_at` of fractions ``turns`` (N,) already in [0, 1)."""
+    """:func:`resample_at` of fractions already in [0, 1) (so not taken modulo 1 again).
+
+    Parameters
+    ----------
+    points : complex ndarray, shape (M,)
+    turns : ndarray, shape (N,)
+
+    Returns
+    -------
+    complex ndarray, shape (N,)
+    """
     pts = np.asarray(points, dtype=complex)
     m = pts.shape[0]
     closed = np.empty(m + 1, dtype=complex)
@@ -128,7 +138,7 @@ def resample(points: np.ndarray, n: int) -> np.ndarray:
     >>> resample(square, 8).round(3).tolist()
     [0j, (0.5+0j), (1+0j), (1+0.5j), (1+1j), (0.5+1j), 1j, 0.5j]
     """
-    return _at(points, _turns(int(n)))
+    return _at(points, _turns(n))
 
 
 def degenerate_reason(points: np.ndarray, rel_tol: float = 1e-9) -> str | None:

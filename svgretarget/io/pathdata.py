@@ -206,7 +206,7 @@ def _controls(segs: list) -> tuple[np.ndarray, list, list, dict]:
         elif kind is QuadraticBezier:
             a, c, b = s.start, s.control, s.end
             rows.append((a, a + 2 * (c - a) / 3, b + 2 * (c - b) / 3, b))
-            own[j] = abs(c - a) + abs(b - c)
+            own[j] = abs(c - a) + abs(b - c)  # its own control polygon, not the cubic's
         else:
             rows.append((s.start,) * 4)
             arcs.append(j)
@@ -220,7 +220,9 @@ def _basis(count: int) -> np.ndarray:
     cast per product): rows ``u, 3t, u u, 3u, t, t t`` (u = 1 - t), shape (6, count)."""
     t = np.arange(count) / count
     u = 1 - t
-    return np.array([u, 3 * t, u * u, 3 * u, t, t * t], dtype=complex)
+    out = np.array([u, 3 * t, u * u, 3 * u, t, t * t], dtype=complex)
+    out.flags.writeable = False  # shared by every segment with this count
+    return out
 
 
 def _sample(segs: list, density: int, nodes: bool = False):
@@ -279,7 +281,24 @@ def _ends(ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _nodes(segs: list, ctrl: np.ndarray, arcs: list, starts: np.ndarray, lengths: np.ndarray):
     """The index in the polyline of each segment's start, and the turn of the tangent there
     (degrees, between the end of the segment before, the last for the first, and the start of
-    this one). Segments of no length leave no node."""
+    this one). Segments of no length leave no node.
+
+    Parameters
+    ----------
+    segs : list, length S
+    ctrl : complex ndarray, shape (S, 4)
+        The segments' cubic control points (:func:`_controls`).
+    arcs : list of int
+        The arcs' indices: their tangents come from their centre form.
+    starts : int ndarray, shape (S,)
+        Where each segment's samples start.
+    lengths : ndarray, shape (S,)
+
+    Returns
+    -------
+    index : int ndarray, shape (K,)
+    turn : ndarray, shape (K,)
+    """
     t0, t1 = _ends(ctrl)
     for j in arcs:
         eps = 1e-6
