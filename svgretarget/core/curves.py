@@ -246,7 +246,7 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
     lead, n = a.shape[:-1], a.shape[-1]
     a = a.reshape(-1, n)
     h, idx, tq, mask = _segments(knots, n)
-    z = contour(a, n)[:, idx]  # (F, S, Q)
+    z = np.ascontiguousarray(contour(a, n)[:, idx])  # (F, S, Q), in order: the arithmetic runs on contiguous rows
     zk, dzk = evaluate(a, knots.u)  # (F, S)
     p0, p3 = zk, np.roll(zk, -1, axis=-1)
     d0, d3 = dzk, np.roll(dzk, -1, axis=-1)
