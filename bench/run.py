@@ -168,9 +168,12 @@ def end_to_end(frames=1000, keys=6, workers=(1, 2), runs=5):
             fresh = [once(w, True) for _ in range(runs)]
             walls[w] = ([t for t, _, _ in fresh], max(m for _, m, _ in fresh), once(w, False)[0],
                         [c for _, _, c in fresh])
-        code = ("import time,json;t=time.perf_counter();from svgretarget.config import load_job;"
-                "from svgretarget.pipeline import run;j=run(load_job(%r));"
-                "print(json.dumps([[n,s] for n,s in j.log]))" % f"{d}/job.yaml")
+        # the stages' times in one process, the least of three runs each (the first run pays
+        # for what later ones find cached)
+        code = ("import dataclasses,json;from svgretarget.config import load_job;"
+                "from svgretarget.pipeline import run;s=dataclasses.replace(load_job(%r),force=True,workers=1);"
+                "logs=[run(s).log for _ in range(3)];"
+                "print(json.dumps([[n,min(dict(l)[n] for l in logs)] for n,_ in logs[0]]))" % f"{d}/job.yaml")
         import json
 
         shutil.rmtree(f"{d}/out", ignore_errors=True)
@@ -189,7 +192,9 @@ def _end_to_end_report(frames, runs):
               f"{len(times)} first runs ({', '.join(f'{t:.2f}' for t in times)}); CPU median "
               f"{sorted(cpu)[len(cpu) // 2]:.2f} s; over the outputs of a run before: {over:.2f} s; "
               f"peak RSS {rss:.0f} MiB (largest process)")
-    print("stage profile, one worker (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
+    print("stage profile, one worker, least of 3 runs (s): " + ", ".join(f"{n} {s:.3f}" for n, s in log))
+    core = dict(log)["fourier"] + dict(log)["multiscale"]
+    print(f"capture core (fourier + multiscale), one worker: {core:.3f} s, {frames / core:.0f} frames/s")
 
 
 def main() -> None:
