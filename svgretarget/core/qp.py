@@ -208,30 +208,31 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     s0 = np.trace(gb, axis1=1, axis2=2) / k
     gb = gb + (RIDGE * np.where(s0 > 0, s0, 1.0))[:, None, None] * np.eye(k)  # as solve_weights
     held = out[bad] < lower
-    done = np.zeros(len(ab), dtype=bool)
     x = out[bad]
     eye = np.eye(k)
+    todo = np.arange(len(ab))  # the rows still moving: a row that is done keeps its held set
     for _ in range(2 * k + 2):
         # KKT of min 1/2 x'Gx - a'x, sum x = 1, x_i = lower for i held (a held row becomes e_i)
-        kkt = np.zeros((len(ab), k + 1, k + 1))
-        kkt[:, :k, :k] = np.where(held[:, :, None], eye, gb)
-        kkt[:, :k, k] = np.where(held, 0.0, 1.0)
+        gt, at, ht = gb[todo], ab[todo], held[todo]
+        kkt = np.zeros((len(todo), k + 1, k + 1))
+        kkt[:, :k, :k] = np.where(ht[:, :, None], eye, gt)
+        kkt[:, :k, k] = np.where(ht, 0.0, 1.0)
         kkt[:, k, :k] = 1.0
-        rhs = np.concatenate([np.where(held, lower, ab), np.ones((len(ab), 1))], axis=1)
+        rhs = np.concatenate([np.where(ht, lower, at), np.ones((len(todo), 1))], axis=1)
         sol = np.linalg.solve(kkt, rhs[..., None])[..., 0]
-        x, nu = sol[:, :k], sol[:, k]
-        low = (x < lower - 1e-12) & ~held
-        mult = np.einsum("bij,bj->bi", gb, x) - ab + nu[:, None]  # the bound's multiplier where held
-        release = held & (mult < -1e-12 * (1 + np.abs(ab)))
-        done = ~low.any(1) & ~release.any(1)
-        if done.all():
+        xt, nu = sol[:, :k], sol[:, k]
+        low = (xt < lower - 1e-12) & ~ht
+        mult = np.einsum("bij,bj->bi", gt, xt) - at + nu[:, None]  # the bound's multiplier where held
+        release = ht & (mult < -1e-12 * (1 + np.abs(at)))
+        x[todo] = xt
+        held[todo] = (ht | low) & ~np.where(low.any(1, keepdims=True), False, release)
+        todo = todo[low.any(1) | release.any(1)]
+        if not todo.size:
             break
-        held = (held | low) & ~np.where(low.any(1, keepdims=True), False, release)
     x = np.where(held, lower, x)
-    if not done.all():
+    if todo.size:
         c = 1.0 - k * lower
-        rest = ~done
-        u = solve_weights(gb[rest], (ab[rest] - lower * gb[rest].sum(-1)) / c, nonneg=True, solver=solver, ridge=0.0)
-        x[rest] = c * u + lower
+        u = solve_weights(gb[todo], (ab[todo] - lower * gb[todo].sum(-1)) / c, nonneg=True, solver=solver, ridge=0.0)
+        x[todo] = c * u + lower
     out[bad] = x
     return out
