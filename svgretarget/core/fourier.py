@@ -131,37 +131,74 @@ def shift_candidates(p: np.ndarray, count: int, mode: str = "abs", iterations: i
     m, c : ndarrays, shape (..., count)
         Best first. Where there are fewer peaks, the best is repeated.
     """
+    return shift_searches(p, [(count, mode)], iterations)[0]
+
+
+def shift_searches(p: np.ndarray, searches, iterations: int = 3) -> list:
+    """:func:`shift_candidates` for several ``(count, mode)`` searches of one cross-spectrum.
+
+    The searches share its inverse FFTs: the scores ``c(m)`` at every integer shift and, for the
+    first Newton step, ``c'`` and ``c''`` there.
+
+    Parameters
+    ----------
+    p : complex ndarray, shape (..., N)
+    searches : sequence of (int, str)
+        ``(count, mode)`` of each search, as in :func:`shift_candidates`.
+    iterations : int
+        Newton steps.
+
+    Returns
+    -------
+    list of (m, c), ndarrays of shapes (..., count), one pair per search
+    """
     p = np.asarray(p, dtype=complex)
     n = p.shape[-1]
     scores = np.fft.ifft(p, axis=-1) * n  # c(m) for integer m = 0..N-1
-    key = np.abs(scores) if mode == "abs" else scores.real
+    if iterations >= 1:
+        # the first Newton step from an integer shift needs c, c', c'' there: inverse FFTs
+        # score them at every integer shift at once, with no phasors
+        theta = 2 * np.pi * frequencies(n) / n
+        derivs = [np.fft.ifft(p * (1j * theta) ** d, axis=-1) * n for d in (1, 2)]
+    out = []
+    for count, mode in searches:
+        at = _peak_shifts(np.abs(scores) if mode == "abs" else scores.real, count)
+        m0 = at.astype(float)
+        m0 = np.where(m0 >= n / 2, m0 - n, m0)
+        if iterations < 1:
+            out.append((m0, trig_series(p[..., None, :], m0)))
+            continue
+        c0 = np.take_along_axis(scores, at, -1)
+        c1, c2 = (np.take_along_axis(d, at, -1) for d in derivs)
+        step = _newton_step(c0, c1, c2, mode)
+        m = m0 + step
+        if iterations == 1:
+            # c at the refined shift from its Taylor series to the second order: |step| <= 1/2, and
+            # the series' derivatives fall off with the outline's spectrum (on a smooth outline,
+            # 3e-6 relative at worst: far below what the fit leaves)
+            out.append((m, c0 + step * (c1 + step * c2 / 2)))
+            continue
+        m = refine_shift(p[..., None, :], m, mode, iterations - 1, around=m0)
+        out.append((m, trig_series(p[..., None, :], m)))
+    return out
+
+
+def _peak_shifts(key: np.ndarray, count: int) -> np.ndarray:
+    """Integer shifts (..., count) of the ``count`` best cyclic local maxima of ``key`` (..., N),
+    best first; where there are fewer, the best is repeated."""
     if count == 1:
-        at = np.argmax(key, axis=-1)[..., None]
-    else:
-        peak = (key >= np.roll(key, 1, -1)) & (key >= np.roll(key, -1, -1))
-        score = np.where(peak, key, -np.inf)
-        top = np.argpartition(-score, count - 1, axis=-1)[..., :count]
-        ranked = np.take_along_axis(top, np.argsort(-np.take_along_axis(score, top, -1), axis=-1), -1)
-        valid = np.take_along_axis(peak, ranked, -1)
-        at = np.where(valid, ranked, ranked[..., :1])
-    m0 = at.astype(float)
-    m0 = np.where(m0 >= n / 2, m0 - n, m0)
-    if iterations < 1:
-        return m0, trig_series(p[..., None, :], m0)
-    # the first Newton step from an integer shift needs c, c', c'' there: three inverse FFTs
-    # score them at every integer shift at once, with no phasors
-    theta = 2 * np.pi * frequencies(n) / n
-    derivs = [np.take_along_axis(np.fft.ifft(p * (1j * theta) ** d, axis=-1) * n, at, -1) for d in (1, 2)]
-    c0 = np.take_along_axis(scores, at, -1)
-    step = _newton_step(c0, derivs[0], derivs[1], mode)
-    m = m0 + step
-    if iterations == 1:
-        # c at the refined shift from its Taylor series to the second order: |step| <= 1/2, and
-        # the series' derivatives fall off with the outline's spectrum (on a smooth outline,
-        # 3e-6 relative at worst: far below what the fit leaves)
-        return m, c0 + step * (derivs[0] + step * derivs[1] / 2)
-    m = refine_shift(p[..., None, :], m, mode, iterations - 1, around=m0)
-    return m, trig_series(p[..., None, :], m)
+        return np.argmax(key, axis=-1)[..., None]
+    # a peak is >= both cyclic neighbours (compared by slices: no rolled copies)
+    peak = np.empty(key.shape, dtype=bool)
+    np.greater_equal(key[..., 1:], key[..., :-1], out=peak[..., 1:])
+    peak[..., 0] = key[..., 0] >= key[..., -1]
+    peak[..., :-1] &= key[..., :-1] >= key[..., 1:]
+    peak[..., -1] &= key[..., -1] >= key[..., 0]
+    neg = np.where(peak, -key, np.inf)  # minus the score of each peak
+    top = np.argpartition(neg, count - 1, axis=-1)[..., :count]
+    ranked = np.take_along_axis(top, np.argsort(np.take_along_axis(neg, top, -1), axis=-1), -1)
+    valid = np.take_along_axis(peak, ranked, -1)
+    return np.where(valid, ranked, ranked[..., :1])
 
 
 def _newton_step(c, c1, c2, mode):

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fourier import best_shift, contour, shift, shift_candidates
+from .fourier import best_shift, contour, shift, shift_candidates, shift_searches
 
 
 @dataclass(frozen=True)
@@ -90,11 +90,12 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
     sc[..., 0] = 0
     # c(m) = sum conj(V) S e^{i theta m} = conj(<shift(S, m), V>)
     p = np.conj(vc)[:, None, :] * sc
-    m, c = shift_candidates(p, candidates, mode="abs", iterations=refine)
     if upright:
-        mu, cu = shift_candidates(p, 1, mode="real", iterations=refine)
+        (m, c), (mu, cu) = shift_searches(p, [(candidates, "abs"), (1, "real")], iterations=refine)
         m, c = np.concatenate([m, mu], -1), np.concatenate([c, cu], -1)
         candidates += 1
+    else:
+        m, c = shift_candidates(p, candidates, mode="abs", iterations=refine)
     return _from_scores(v, s_keys, m, c, candidates)
 
 
