@@ -203,33 +203,41 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
         return out
     out = out.copy()
     k = out.shape[1]
-    gb = np.ascontiguousarray(g[bad])
+    nbad = int(bad.sum())
+    if g.shape[0] > 1 and g.strides[0] == 0:  # one matrix for all problems: its ridge once
+        s0 = np.trace(g[0]) / k
+        gb = np.repeat((g[0] + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k))[None], nbad, axis=0)
+    else:
+        gb = np.ascontiguousarray(g[bad])
+        s0 = np.trace(gb, axis1=1, axis2=2) / k
+        gb = gb + (RIDGE * np.where(s0 > 0, s0, 1.0))[:, None, None] * np.eye(k)  # as solve_weights
     ab = a[bad]
-    s0 = np.trace(gb, axis1=1, axis2=2) / k
-    gb = gb + (RIDGE * np.where(s0 > 0, s0, 1.0))[:, None, None] * np.eye(k)  # as solve_weights
-    held = out[bad] < lower
+    # KKT of min 1/2 x'Gx - a'x, sum x = 1 with nothing held; a held weight's row becomes e_i
+    # (x_i = lower), and the last column (sum x = 1) is never held
+    free = np.zeros((nbad, k + 1, k + 1))
+    free[:, :k, :k] = gb
+    free[:, :k, k] = free[:, k, :k] = 1.0
+    rhs_free = np.concatenate([ab, np.ones((nbad, 1))], axis=1)
+    unit = np.eye(k + 1)
+    held = np.zeros((nbad, k + 1), dtype=bool)
+    held[:, :k] = out[bad] < lower
     x = out[bad]
-    eye = np.eye(k)
-    todo = np.arange(len(ab))  # the rows still moving: a row that is done keeps its held set
+    todo = np.arange(nbad)  # the rows still moving: a row that is done keeps its held set
     for _ in range(2 * k + 2):
-        # KKT of min 1/2 x'Gx - a'x, sum x = 1, x_i = lower for i held (a held row becomes e_i)
-        gt, at, ht = gb[todo], ab[todo], held[todo]
-        kkt = np.zeros((len(todo), k + 1, k + 1))
-        kkt[:, :k, :k] = np.where(ht[:, :, None], eye, gt)
-        kkt[:, :k, k] = np.where(ht, 0.0, 1.0)
-        kkt[:, k, :k] = 1.0
-        rhs = np.concatenate([np.where(ht, lower, at), np.ones((len(todo), 1))], axis=1)
-        sol = np.linalg.solve(kkt, rhs[..., None])[..., 0]
-        xt, nu = sol[:, :k], sol[:, k]
+        ht = held[todo]
+        kkt = np.where(ht[:, :, None], unit, free[todo])
+        sol = np.linalg.solve(kkt, np.where(ht, lower, rhs_free[todo])[..., None])[..., 0]
+        xt, nu, ht, at = sol[:, :k], sol[:, k], ht[:, :k], ab[todo]
         low = (xt < lower - 1e-12) & ~ht
-        mult = np.einsum("bij,bj->bi", gt, xt) - at + nu[:, None]  # the bound's multiplier where held
+        mult = np.einsum("bij,bj->bi", gb[todo], xt) - at + nu[:, None]  # the bound's multiplier where held
         release = ht & (mult < -1e-12 * (1 + np.abs(at)))
         x[todo] = xt
-        held[todo] = (ht | low) & ~np.where(low.any(1, keepdims=True), False, release)
-        todo = todo[low.any(1) | release.any(1)]
+        moved = low.any(1)
+        held[todo, :k] = (ht | low) & ~np.where(moved[:, None], False, release)
+        todo = todo[moved | release.any(1)]
         if not todo.size:
             break
-    x = np.where(held, lower, x)
+    x = np.where(held[:, :k], lower, x)
     if todo.size:
         c = 1.0 - k * lower
         u = solve_weights(gb[todo], (ab[todo] - lower * gb[todo].sum(-1)) / c, nonneg=True, solver=solver, ridge=0.0)
