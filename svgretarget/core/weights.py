@@ -121,12 +121,16 @@ def distinct_starts(order: np.ndarray, scale: np.ndarray, count: int, apart: flo
     taken = np.zeros((f, c), dtype=bool)
     n_taken = np.zeros(f, dtype=int)
     for j in range(c):
+        if n_taken.min() >= count:  # every frame has its starts: the rest take nothing
+            break
         near = taken[:, :j] & (np.abs(np.angle(np.exp(1j * (turn[:, :j] - turn[:, j:j + 1])))) < apart)
         take = (n_taken < count) & ~near.any(1)
         taken[:, j] = take
         n_taken += take
     # too few distinct: fill with the best of the rest, in rank order
     for j in range(c):
+        if n_taken.min() >= count:
+            break
         take = (n_taken < count) & ~taken[:, j]
         taken[:, j] |= take
         n_taken += take
