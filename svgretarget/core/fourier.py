@@ -232,11 +232,36 @@ def _phasors(m: np.ndarray, n: int) -> np.ndarray:
     return out
 
 
-def series_derivatives(p: np.ndarray, m: np.ndarray):
-    """``c(m)``, ``c'(m)`` and ``c''(m)`` of :func:`trig_series` at real shifts (shapes ``m.shape``)."""
+def shift_phasors(m: np.ndarray, n: int) -> np.ndarray:
+    """The factors by which :func:`shift` moves descriptors by ``m``, shape ``m.shape + (n,)``:
+    to compute once where one loop shifts by the same ``m`` several times (:func:`shift_by`)."""
+    return _phasors(np.asarray(m, dtype=float), n)
+
+
+def shift_by(a: np.ndarray, e: np.ndarray, back: bool = False) -> np.ndarray:
+    """``shift(a, m)`` (``shift(a, -m)`` with ``back``) from ``e = shift_phasors(m, n)``, bit for bit.
+
+    The product is taken as :func:`shift` takes it, with a new array on the right: numpy may
+    multiply into such a temporary in place, which puts it on the left, and the last bits of a
+    complex product depend on the order of its operands.
+    """
+    return a * (_reversed(e) if back else e.copy())
+
+
+def _reversed(e: np.ndarray) -> np.ndarray:
+    """The phasors of ``-m`` from those of ``m``, as :func:`_phasors` gives them: ``|z| = 1``, so
+    ``z^-k = conj(z^k)``."""
+    out = np.conj(e)
+    out[..., 0] = 1.0
+    return out
+
+
+def series_derivatives(p: np.ndarray, m: np.ndarray, phasors: np.ndarray | None = None):
+    """``c(m)``, ``c'(m)`` and ``c''(m)`` of :func:`trig_series` at real shifts (shapes ``m.shape``);
+    ``phasors``, if given, are those of ``m`` (:func:`shift_phasors`)."""
     n = p.shape[-1]
     theta = 2 * np.pi * frequencies(n) / n
-    e = _phasors(np.asarray(m, dtype=float), n)
+    e = _phasors(np.asarray(m, dtype=float), n) if phasors is None else phasors
     return (np.einsum("...w,...w->...", p, e), np.einsum("...w,...w->...", p * (1j * theta), e),
             np.einsum("...w,...w->...", p * (-(theta**2)), e))
 

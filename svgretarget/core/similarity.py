@@ -144,7 +144,8 @@ def _from_scores(v, s_keys, m, c, candidates):
     return SimilarityFit(scale, translation, m, np.clip(residual, 0.0, None), candidates)
 
 
-def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray,
+                     phasors: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The similarity of each blend onto its frame by one Newton step on the shift from ``m``:
     a refit near a converged one, with no search over every shift.
 
@@ -152,6 +153,8 @@ def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray) -> t
     ----------
     frames, blends : complex ndarray, shape (F, N)
     m : ndarray, shape (F,)
+    phasors : complex ndarray, shape (F, N), optional
+        Those of a shift by ``m`` (:func:`~svgretarget.core.fourier.shift_phasors`), if at hand.
 
     Returns
     -------
@@ -164,7 +167,7 @@ def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray) -> t
     b = np.asarray(blends, dtype=complex)
     p = np.conj(v) * b
     p[:, 0] = 0
-    c, c1, c2 = series_derivatives(p, m)
+    c, c1, c2 = series_derivatives(p, m, phasors)
     step = _newton_step(c, c1, c2, "abs")
     c = c + step * (c1 + step * c2 / 2)
     energy = _energy(b)

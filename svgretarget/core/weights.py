@@ -25,7 +25,7 @@ import numpy as np
 
 from .bands import (_shared_design, _solve_bands, _systems, band_index, band_maps, blend, default_band_edges,
                     shrink_bands, solve_bands_affine)
-from .fourier import best_shift, shift, truncate
+from .fourier import best_shift, shift, shift_by, shift_phasors, truncate
 from .options import WeightOptions, bound
 from .similarity import SimilarityFit, local_similarity, turned_similarity
 from .track import choose, unary_costs
@@ -290,7 +290,8 @@ def fit_weights(
     for it in range(opts.iterations + 1):
         # eq. 15 (eq. 14 with one band): each band's weights for the similarity held fixed, by
         # least squares against the frame brought back to the keys' pose and parametrisation
-        u = shift(vrr, -m) / s[:, None, None]
+        e = shift_phasors(m, n)  # for the shift back here, the local similarity and the model
+        u = shift_by(vrr, e, back=True) / s[:, None, None]
         a = (u.reshape(-1, parts * n) @ design).real.reshape(-1, nb, k)
         w = solve_bands_affine(a, maps, bound(opts, k), opts.solver) if maps else _solve_bands(
             g, a, opts, method, growth)
@@ -305,12 +306,12 @@ def fit_weights(
         # sequence is to choose between)
         b = (w.reshape(-1, nb * k) @ mix).reshape(-1, parts, n)
         if parts == 1:
-            s, m0 = local_similarity(vrr[:, 0], b[:, 0], m[:, 0])
+            s, m0 = local_similarity(vrr[:, 0], b[:, 0], m[:, 0], e[:, 0])
             m = m0[:, None]
         else:
             s, m = _rigid_parts(vrr, b, s, m)
     b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
-    model = s[:, None, None] * shift(b, m)
+    model = s[:, None, None] * shift_by(b, e)  # the last round's m
     d = vrr - model
     den = np.sum(np.abs(vrr) ** 2, axis=(-1, -2))  # slot 0 holds the relative means: shape too
     err = (np.sum(np.abs(d) ** 2, axis=(-1, -2)) / np.where(den > 0, den, 1.0)).reshape(f, starts)
