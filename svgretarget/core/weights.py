@@ -120,12 +120,15 @@ def distinct_starts(order: np.ndarray, scale: np.ndarray, count: int, apart: flo
     turn = np.angle(scale[rows[:, None], order])  # in rank order
     taken = np.zeros((f, c), dtype=bool)
     n_taken = np.zeros(f, dtype=int)
+    kept = np.zeros((f, count))  # the rotations taken so far, in the first n_taken slots
+    slots = np.arange(count)
     for j in range(c):
         if n_taken.min() >= count:  # every frame has its starts: the rest take nothing
             break
-        near = taken[:, :j] & (np.abs(np.angle(np.exp(1j * (turn[:, :j] - turn[:, j:j + 1])))) < apart)
+        near = (np.abs(np.angle(np.exp(1j * (kept - turn[:, j:j + 1])))) < apart) & (slots < n_taken[:, None])
         take = (n_taken < count) & ~near.any(1)
         taken[:, j] = take
+        kept[take, n_taken[take]] = turn[take, j]
         n_taken += take
     # too few distinct: fill with the best of the rest, in rank order
     for j in range(c):
