@@ -158,7 +158,7 @@ def solve_bands_affine(a: np.ndarray, maps: list, lower: float | None = None,
         w = lin @ p + q
         if lower is None:
             return w
-        return within_bound(np.broadcast_to(g, (lin.shape[0],) + g.shape), lin, w, lower, solver)
+        return within_bound(g, lin, w, lower, solver)  # g shared by every row
 
     p, q, _, g = maps[0]
     prior = solve(a.sum(1), p, q, g)

@@ -191,7 +191,7 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
 
     Parameters
     ----------
-    g : ndarray, shape (B, K, K) (may be a broadcast view)
+    g : ndarray, shape (B, K, K) (may be a broadcast view), or (K, K) shared by all problems
     a : ndarray, shape (B, K)
     w : ndarray, shape (B, K)
         Solutions without the bound.
@@ -205,23 +205,20 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     k = out.shape[1]
     nbad = int(bad.sum())
     ab = a[bad]
-    shared = g.shape[0] > 1 and g.strides[0] == 0
-    if shared:  # one matrix for all problems: its ridge and KKT matrix once, broadcast to the rows
-        s0 = np.trace(g[0]) / k
-        gb = (g[0] + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k))[None]
+    shared = g.ndim == 2 or (g.shape[0] > 1 and g.strides[0] == 0)
+    if shared:  # one matrix for all problems: its ridge and KKT matrix once
+        g1 = g if g.ndim == 2 else g[0]
+        s0 = np.trace(g1) / k
+        gb = g1 + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
     else:
         gb = np.ascontiguousarray(g[bad])
         s0 = np.trace(gb, axis1=1, axis2=2) / k
         gb = gb + (RIDGE * np.where(s0 > 0, s0, 1.0))[:, None, None] * np.eye(k)  # as solve_weights
-
-    def rows(x, idx):  # the rows idx of a per-problem array, or of the shared one
-        return np.broadcast_to(x, (len(idx),) + x.shape[1:]) if shared else x[idx]
-
     # KKT of min 1/2 x'Gx - a'x, sum x = 1 with nothing held; a held weight's row becomes e_i
     # (x_i = lower), and the last column (sum x = 1) is never held
-    free = np.zeros((gb.shape[0], k + 1, k + 1))
-    free[:, :k, :k] = gb
-    free[:, :k, k] = free[:, k, :k] = 1.0
+    free = np.zeros(gb.shape[:-2] + (k + 1, k + 1))
+    free[..., :k, :k] = gb
+    free[..., :k, k] = free[..., k, :k] = 1.0
     rhs_free = np.concatenate([ab, np.ones((nbad, 1))], axis=1)
     unit = np.eye(k + 1)
     held = np.zeros((nbad, k + 1), dtype=bool)
@@ -230,11 +227,12 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     todo = np.arange(nbad)  # the rows still moving: a row that is done keeps its held set
     for _ in range(2 * k + 2):
         ht = held[todo]
-        kkt = np.where(ht[:, :, None], unit, rows(free, todo))
+        kkt = np.where(ht[:, :, None], unit, free if shared else free[todo])
         sol = np.linalg.solve(kkt, np.where(ht, lower, rhs_free[todo])[..., None])[..., 0]
         xt, nu, ht, at = sol[:, :k], sol[:, k], ht[:, :k], ab[todo]
         low = (xt < lower - 1e-12) & ~ht
-        mult = np.einsum("bij,bj->bi", rows(gb, todo), xt) - at + nu[:, None]  # the bound's multiplier where held
+        gx = np.einsum("ij,bj->bi", gb, xt) if shared else np.einsum("bij,bj->bi", gb[todo], xt)
+        mult = gx - at + nu[:, None]  # the bound's multiplier where held
         release = ht & (mult < -1e-12 * (1 + np.abs(at)))
         x[todo] = xt
         moved = low.any(1)
@@ -245,7 +243,7 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     x = np.where(held[:, :k], lower, x)
     if todo.size:
         c = 1.0 - k * lower
-        gt = np.ascontiguousarray(rows(gb, todo))  # per problem, as solve_weights is given it
+        gt = np.repeat(gb[None], todo.size, axis=0) if shared else gb[todo]  # one per problem
         u = solve_weights(gt, (ab[todo] - lower * gt.sum(-1)) / c, nonneg=True, solver=solver, ridge=0.0)
         x[todo] = c * u + lower
     out[bad] = x
