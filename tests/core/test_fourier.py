@@ -3,8 +3,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from svgretarget.core.fourier import (best_shift, contour, descriptors, frequencies, shift, shift_candidates,
-                                      trig_series)
+from svgretarget.core.fourier import (best_shift, contour, descriptors, frequencies, shift, shift_by,
+                                      shift_candidates, shift_phasors, shift_searches, trig_series)
 from svgretarget.testing import blob
 
 Z = blob([(2, 0.2, 0.3), (3, 0.1, 1.0)], samples=128)
@@ -66,3 +66,24 @@ def test_one_step_candidates_recover_shift_and_scale(m, turn):
     assert abs(exact[0] - m) < 1e-6
     assert abs(c[0] - trig_series(p, found[0])) < 1e-5 * abs(c_exact[0])  # second order, |step| <= 1/2
     assert abs(abs(c[0]) - abs(c_exact[0])) < 1e-4 * abs(c_exact[0])
+
+
+@pytest.mark.parametrize("rows", [3, 700])  # small arrays, and ones numpy multiplies into a temporary in place
+def test_shift_by_is_shift_bit_for_bit(rows):
+    rng = np.random.default_rng(rows)
+    a = rng.normal(size=(rows, 1, 64)) + 1j * rng.normal(size=(rows, 1, 64))
+    m = np.concatenate([[[0.0]], rng.normal(0, 20, (rows - 1, 1))])
+    e = shift_phasors(m, 64)
+    assert np.array_equal(shift_by(a, e).view(float), shift(a, m).view(float))
+    assert np.array_equal(shift_by(a, e, back=True).view(float), shift(a, -m).view(float))
+
+
+def test_shift_searches_are_the_searches_alone():
+    # sharing the inverse FFTs changes nothing, to the last bit
+    rng = np.random.default_rng(3)
+    p = rng.normal(size=(5, 4, 64)) + 1j * rng.normal(size=(5, 4, 64))
+    for iterations in (0, 1, 3):
+        both = shift_searches(p, [(3, "abs"), (1, "real")], iterations)
+        for (m, c), (count, mode) in zip(both, [(3, "abs"), (1, "real")]):
+            m1, c1 = shift_candidates(p, count, mode, iterations)
+            assert np.array_equal(m, m1) and np.array_equal(c, c1)

@@ -71,3 +71,18 @@ def test_trust_region_active_set_equals_exact_enumeration(k):
     got = within_bound(g, a, free, lower)
     assert np.allclose(got, np.where(out_of_bounds[:, None], exact, free), atol=1e-9)
     assert np.all(got >= lower - 1e-12) and np.allclose(got.sum(1), 1.0)
+
+
+def test_trust_region_with_one_shared_gram_matrix():
+    # (K, K) for all problems, a broadcast of it, and one copy per problem: the same bits
+    from svgretarget.core.qp import within_bound
+
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(6, 8))
+    g = x @ x.T
+    a = 3 * rng.normal(size=(300, 6))
+    free = solve_weights(np.broadcast_to(g, (300, 6, 6)), a)
+    got = within_bound(g, a, free, -0.25)
+    assert np.any(got != free)
+    assert np.array_equal(got, within_bound(np.broadcast_to(g, (300, 6, 6)), a, free, -0.25))
+    assert np.array_equal(got, within_bound(np.repeat(g[None], 300, 0), a, free, -0.25))

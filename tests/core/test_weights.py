@@ -176,3 +176,23 @@ def test_shrink_factor_keeps_strong_bands_and_drops_noise_level_ones():
     assert np.allclose(out[:, 2], out[:, 1])  # a departure below the noise is let go
     assert np.allclose(out.sum(-1), 1.0)
     assert np.array_equal(shrink_bands(w, a, g, energy, eq, 0.0), w)
+
+
+def test_distinct_starts_greedy_by_rank():
+    # each frame takes, in rank order, the candidates at least `apart` from those it took, then
+    # the best of the rest: against that rule written out frame by frame
+    from svgretarget.core.weights import distinct_starts
+
+    rng = np.random.default_rng(5)
+    f, c, count, apart = 40, 12, 4, np.radians(20.0)
+    scale = np.exp(1j * rng.choice([0.0, 0.1, 0.2, 2.0, 2.1, 3.0], size=(f, c)))
+    order = np.argsort(rng.random((f, c)), axis=1)
+    got = distinct_starts(order, scale, count, apart)
+    for i in range(f):
+        turn = np.angle(scale[i, order[i]])
+        take = []
+        for j in range(c):
+            if len(take) < count and all(abs(np.angle(np.exp(1j * (turn[t] - turn[j])))) >= apart for t in take):
+                take.append(j)
+        take += [j for j in range(c) if j not in take][:count - len(take)]
+        assert got[i].tolist() == order[i, sorted(take)].tolist()
