@@ -239,7 +239,9 @@ def shift_phasors(m: np.ndarray, n: int) -> np.ndarray:
 
 
 def shift_by(a: np.ndarray, e: np.ndarray, back: bool = False) -> np.ndarray:
-    """``shift(a, m)`` (``shift(a, -m)`` with ``back``) from ``e = shift_phasors(m, n)``, bit for bit.
+    """``shift(a, m)`` (``shift(a, -m)`` with ``back``) from ``e = shift_phasors(m, n)``, bit for bit
+    (with ``back`` and ``m = 0`` exactly, a zero imaginary part may differ in sign; no product with
+    a non-zero number sees it).
 
     The product is taken as :func:`shift` takes it, with a new array on the right: numpy may
     multiply into such a temporary in place, which puts it on the left, and the last bits of a
