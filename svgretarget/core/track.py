@@ -123,10 +123,11 @@ def viterbi(unary: np.ndarray, transition: np.ndarray) -> np.ndarray:
     f, h = unary.shape
     back = np.zeros((max(f - 1, 0), h), dtype=np.int64)
     acc = unary[0].copy()
+    to = np.arange(h)
     for i in range(f - 1):
         total = acc[:, None] + transition[i]  # (from, to)
         back[i] = np.argmin(total, axis=0)
-        acc = total[back[i], np.arange(h)] + unary[i + 1]
+        acc = total[back[i], to] + unary[i + 1]
     path = np.empty(f, dtype=np.int64)
     path[-1] = int(np.argmin(acc))
     for i in range(f - 2, -1, -1):
