@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fourier import best_shift, contour, shift, shift_candidates
+from .fourier import best_shift, contour, shift, shift_candidates, shift_searches
 
 
 @dataclass(frozen=True)
@@ -90,11 +90,12 @@ def fourier_similarity(frames: np.ndarray, keys: np.ndarray, candidates: int = 1
     sc[..., 0] = 0
     # c(m) = sum conj(V) S e^{i theta m} = conj(<shift(S, m), V>)
     p = np.conj(vc)[:, None, :] * sc
-    m, c = shift_candidates(p, candidates, mode="abs", iterations=refine)
     if upright:
-        mu, cu = shift_candidates(p, 1, mode="real", iterations=refine)
+        (m, c), (mu, cu) = shift_searches(p, [(candidates, "abs"), (1, "real")], iterations=refine)
         m, c = np.concatenate([m, mu], -1), np.concatenate([c, cu], -1)
         candidates += 1
+    else:
+        m, c = shift_candidates(p, candidates, mode="abs", iterations=refine)
     return _from_scores(v, s_keys, m, c, candidates)
 
 
@@ -143,7 +144,8 @@ def _from_scores(v, s_keys, m, c, candidates):
     return SimilarityFit(scale, translation, m, np.clip(residual, 0.0, None), candidates)
 
 
-def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray,
+                     phasors: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The similarity of each blend onto its frame by one Newton step on the shift from ``m``:
     a refit near a converged one, with no search over every shift.
 
@@ -151,6 +153,8 @@ def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray) -> t
     ----------
     frames, blends : complex ndarray, shape (F, N)
     m : ndarray, shape (F,)
+    phasors : complex ndarray, shape (F, N), optional
+        Those of a shift by ``m`` (:func:`~svgretarget.core.fourier.shift_phasors`), if at hand.
 
     Returns
     -------
@@ -163,7 +167,7 @@ def local_similarity(frames: np.ndarray, blends: np.ndarray, m: np.ndarray) -> t
     b = np.asarray(blends, dtype=complex)
     p = np.conj(v) * b
     p[:, 0] = 0
-    c, c1, c2 = series_derivatives(p, m)
+    c, c1, c2 = series_derivatives(p, m, phasors)
     step = _newton_step(c, c1, c2, "abs")
     c = c + step * (c1 + step * c2 / 2)
     energy = _energy(b)
