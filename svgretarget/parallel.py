@@ -40,7 +40,8 @@ def run_batch(part: Job, stages: list | None = None, provided: set | None = None
 
     ``sink`` is ``(step, cls, stage)`` of a writing stage with a ``prepare(job)``: the part of its
     work that needs only this batch is done here too, its value sent back as ``prepared``."""
-    if stages is None:
+    worker = stages is None
+    if worker:
         stages, provided, sink = _FORKED[0]
     log: list = []
     try:
@@ -51,7 +52,8 @@ def run_batch(part: Job, stages: list | None = None, provided: set | None = None
     except NoUsableFrames as exc:
         return None, log, exc.skipped
     part = drop_context(part)  # a stage that looks at neighbours has dropped them already
-    fields = {n: getattr(part, n) for n in provided | {"frames", "frame_offset", "context"}}
+    # a worker sends back what the stages gave, not the frames: the reading process holds them
+    fields = {n: getattr(part, n) for n in provided | {"frame_offset", "context"} | (set() if worker else {"frames"})}
     if sink is not None:
         step, cls, stage = sink
         t0 = time.perf_counter()
@@ -113,10 +115,11 @@ def processed(job: Job, run: list, by_frames: bool, size: int, provided: set, to
 
 
 def _in_order(pool, read, pending, workers, spec, by_frames, progress, total):
-    """Keep ``workers + 1`` batches in the pool, and yield their results in order."""
+    """Keep ``2 * workers`` batches in the pool (each worker has its next batch waiting while
+    the results before are taken in), and yield their results in order."""
     done = 0
     while True:
-        while len(pending) <= workers:
+        while len(pending) < 2 * workers:
             part, log = read()
             if part is None:
                 break
@@ -125,6 +128,8 @@ def _in_order(pool, read, pending, workers, spec, by_frames, progress, total):
             return
         part, log, future = pending.popleft()
         fields, stage_log, skipped = future.result()
+        if fields is not None:  # the batch's own frames (no stage changes which frames a batch holds)
+            fields["frames"] = drop_context(part).frames
         done += len(part.frames) - sum(part.context) if by_frames else rows_in(part)
         if progress is not None:
             progress("capture", done, total)

@@ -416,6 +416,14 @@ class _PathData:
             self.polylines = path_to_polylines(self.d, nodes=True)
         return self.polylines
 
+    # what travels to another process is the path data, not its samples: a batch's frames come
+    # back from a worker as light as they went (13.5 MB a 256-frame batch with them, 4.6 MB without)
+    def __getstate__(self) -> str:
+        return self.d
+
+    def __setstate__(self, d: str) -> None:
+        self.d, self.polylines = d, None
+
 
 class _Outlines:
     """A part's contours in root user space, sampled from its path data when first asked for:
@@ -442,6 +450,12 @@ class _Outlines:
                 nodes.append(drawn)
             self.value = (tuple(contours), tuple(closed), tuple(nodes))
         return self.value
+
+    def __getstate__(self) -> tuple:
+        return self.data, self.matrix, self.closable, self.where
+
+    def __setstate__(self, state: tuple) -> None:
+        (self.data, self.matrix, self.closable, self.where), self.value = state, None
 
 
 def _is_layer(el) -> bool:

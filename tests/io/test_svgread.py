@@ -139,6 +139,24 @@ def test_frame_source_streams_the_same_layers(tmp_path):
     _same(list(src), list(src))  # iterable again
 
 
+def test_a_sampled_frame_travels_as_its_path_data(tmp_path):
+    # a worker sends its batch's frames back: pickled, a deferred part carries its path data,
+    # not the samples taken from it, and samples the same outline again where it lands
+    import pickle
+
+    from svgretarget.io.svgread import FrameSource
+
+    body = "".join(f'<g inkscape:groupmode="layer" inkscape:label="f{i}"><path d="M0,0 C{i},9 9,9 9,0 Z"/>'
+                   f'<path d="M20,0 L30,{i + 1} L20,9 Z"/></g>' for i in range(3))
+    frames = list(FrameSource(_layered(tmp_path, body)))
+    light = len(pickle.dumps(frames))
+    _same(frames, read_layers(_layered(tmp_path, body, "again.svg")).layers)  # samples every part
+    again = pickle.loads(pickle.dumps(frames))
+    assert len(pickle.dumps(frames)) == light
+    assert all(p._outlines.value is None for d in again for p in d.parts)
+    _same(again, frames)
+
+
 def test_frame_source_falls_back_for_uses_across_layers(tmp_path):
     from svgretarget.io.svgread import FrameSource
 
