@@ -105,8 +105,9 @@ def processed(job: Job, run: list, by_frames: bool, size: int, provided: set, to
 
     _FORKED[:] = [(stages, provided, sink)]
     pending: collections.deque = collections.deque()
-    with threadpool_limits(1), ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
-                                                   initializer=single_threaded) as pool:
+    # forked under the limit, each worker keeps one BLAS thread: one of N processes, a
+    # multi-threaded BLAS in each would fight over the cores
+    with threadpool_limits(1), ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
         try:
             yield from _in_order(pool, read, pending, workers, job.spec, by_frames, progress, total)
         except BaseException:
@@ -153,10 +154,3 @@ def worker_count(spec, frames: int, per_task: int) -> int:
     if workers == 0:
         workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     return max(1, min(workers, -(-frames // per_task)))
-
-
-def single_threaded() -> None:
-    # each worker is one of N processes: a multi-threaded BLAS in each would fight over the cores
-    from threadpoolctl import threadpool_limits
-
-    threadpool_limits(1)

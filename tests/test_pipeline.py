@@ -415,7 +415,10 @@ class _Counting(_write_stage()):
     seen: list = []
 
     def prepare(self, job):
-        return (job.frame_offset, len(job.frames), os.getpid()), super().prepare(job)
+        from threadpoolctl import threadpool_info
+
+        blas = max((i["num_threads"] for i in threadpool_info()), default=1)
+        return (job.frame_offset, len(job.frames), os.getpid(), blas), super().prepare(job)
 
     def add(self, state, job):
         mark, inner = job.prepared
@@ -432,8 +435,9 @@ class _Failing(_write_stage()):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_sinks_prepare_runs_with_the_batch_and_its_failure_names_the_stage(hop, workers):
-    # prepare() runs where the batch was computed (a worker with two); what it gives reaches
-    # add() as job.prepared, and an error in it is one StageError naming the stage
+    # prepare() runs where the batch was computed (a worker with two, with one BLAS thread);
+    # what it gives reaches add() as job.prepared, and an error in it is one StageError naming
+    # the stage
     from svgretarget.config import parse_job
     from svgretarget.pipeline import Job, run_from
 
@@ -449,6 +453,7 @@ def test_a_sinks_prepare_runs_with_the_batch_and_its_failure_names_the_stage(hop
     run_from(Job(spec=spec), registry, batch=128)
     assert [m[:2] for m in _Counting.seen] == [(start, min(128, 288 - start)) for start in range(0, 288, 128)]
     assert all((m[2] == os.getpid()) == (workers == 1) for m in _Counting.seen)
+    assert all(m[3] == 1 for m in _Counting.seen)  # one BLAS thread, in this process or a worker
     data["pipeline"][-1] = "failing"
     spec = dataclasses.replace(parse_job(data, str(hop), "test", registry), workers=workers, force=True)
     with pytest.raises(StageError, match="stage 'failing' failed: ValueError: no room"):
