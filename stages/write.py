@@ -272,7 +272,7 @@ class Write:
                 for start, stop, entries, span in state.batches:
                     rows = state.read(start, stop)
                     curves = state.curves(rows, entries)
-                    data = state.formatted(entries, span, len(job.target_layout))
+                    kept = state.formatted(entries, span, len(job.target_layout))
 
                     def parts_of(r):
                         if curves is None:
@@ -283,8 +283,8 @@ class Write:
                         i = start + r
                         # the Lottie keyframes and the first frame's templates need the parts;
                         # the other outputs only their path data
-                        parts = parts_of(r) if (keys is not None or first is None or data is None) else None
-                        ds = data[r] if data is not None else [path_data(p.contours, prec, p.closed) for p in parts]
+                        parts = parts_of(r) if (keys is not None or first is None or kept is None) else None
+                        ds = kept[r] if kept is not None else [path_data(p.contours, prec, p.closed) for p in parts]
                         if first is None:
                             first = [dataclasses.replace(p, d=d) for p, d in zip(parts, ds)]
                             template = FrameTemplate(job.page, first, meta)
