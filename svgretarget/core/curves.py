@@ -241,124 +241,203 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
     deviation : ndarray, shape (..., S)
         Largest distance from a sample in each segment to its Bézier (nearest point, after one
         more Newton step); 0 for a segment without samples.
+
+    Notes
+    -----
+    The arithmetic runs on real arrays with the coordinates x, y on a leading axis of 2 (half
+    the work of complex products), then the samples of a segment (Q), then the frames and the
+    segments (F, S), so that a segment's values broadcast over whole contiguous planes; the handles are four coordinates per segment,
+    ``P1 = P0 + t0 (a + ib)`` and ``P2 = P3 - t3 (c + id)``, of which a smooth end keeps one
+    (``b = 0`` or ``d = 0``): a segment between smooth knots is a 2 x 2 system, solved in closed
+    form for all of them at once, and only the segments with a cusp end take the general solve.
     """
     a = np.asarray(a, dtype=complex)
     lead, n = a.shape[:-1], a.shape[-1]
     a = a.reshape(-1, n)
     h, idx, tq, mask = _segments(knots, n)
-    z = np.ascontiguousarray(contour(a, n)[:, idx])  # (F, S, Q), in order: the arithmetic runs on contiguous rows
+    samples = np.moveaxis(contour(a, n)[:, idx.T], 1, 0)
+    z = np.stack([samples.real, samples.imag])  # (2, Q, F, S)
     zk, dzk = evaluate(a, knots.u)  # (F, S)
-    p0, p3 = zk, np.roll(zk, -1, axis=-1)
-    d0, d3 = dzk, np.roll(dzk, -1, axis=-1)
+    p0, d0 = np.stack([zk.real, zk.imag]), np.stack([dzk.real, dzk.imag])  # (2, F, S)
+    p3, d3 = np.roll(p0, -1, axis=-1), np.roll(d0, -1, axis=-1)
     chord = p3 - p0
-    t0 = _unit(d0, chord)
-    t3 = _unit(d3, chord)
-    free0 = knots.cusp
-    free3 = np.roll(knots.cusp, -1)
-    zero = np.zeros(p0.shape)
-    hermite_x = np.stack([np.abs(d0) * h / 3, zero, np.abs(d3) * h / 3, zero], axis=-1)  # (F, S, 4)
-    tau = tq  # (S, Q) on the first pass, the same for every frame; then (F, S, Q)
+    t0, t3 = _unit(d0, chord), _unit(d3, chord)
+    # each coordinate's handle direction: P1 = P0 + a t0 + b (i t0), P2 = P3 - c t3 - d (i t3)
+    dirs = np.stack([t0, _perp(t0), -t3, -_perp(t3)])  # (4, 2, F, S)
+    hermite_x = np.sqrt(_dot(d0, d0)) * h / 3, np.sqrt(_dot(d3, d3)) * h / 3  # a and c, (F, S)
+    free0, free3 = knots.cusp, np.roll(knots.cusp, -1)
+    loose = np.flatnonzero(free0 | free3)  # the segments with a cusp end
+    w = mask.T[:, None].astype(float)  # (Q, 1, S)
+    zw = (z - p0[:, None]) * w  # the samples from P0, masked
+    tau = tq.T[:, None]  # (Q, 1, S) on the first pass, the same for every frame; then (Q, F, S)
     tangent = None
-    w = mask.astype(float)
-    rho = t0 * np.conj(t3)  # (F, S): the turn between the two ends' tangents
-    fixed0, fixed3 = ~free0, ~free3
-    q = tau.shape[-1]
-    design = np.empty(p0.shape + (2 * q, 4))  # the refits' least squares, reused by each
     for step in range(reparametrise + 1):
         m = 1 - tau
-        tau3 = 3 * tau
-        b1, b2 = tau3 * m * m * w, tau3 * tau * m * w  # the Bernstein basis (masked)
-        y = z * w - (m * m * (1 + 2 * tau) * w) * p0[..., None] - (tau * tau * (3 - 2 * tau) * w) * p3[..., None]
-        if step == 0:
-            # the normal equations of the handles x = (a, b, c, d), P1 = P0 + t0 (a + ib) and
-            # P2 = P3 - t3 (c + id), from the sums of the basis alone (the tangents are unit)
-            s11, s12, s22 = (np.broadcast_to(v, p0.shape) for v in
-                             (np.sum(b1 * b1, -1), np.sum(b1 * b2, -1), np.sum(b2 * b2, -1)))
-            g = np.zeros(p0.shape + (4, 4))
-            g[..., 0, 0] = g[..., 1, 1] = s11
-            g[..., 2, 2] = g[..., 3, 3] = s22
-            g[..., 0, 2] = g[..., 2, 0] = g[..., 1, 3] = g[..., 3, 1] = -s12 * rho.real
-            g[..., 0, 3] = g[..., 3, 0] = -s12 * rho.imag
-            g[..., 1, 2] = g[..., 2, 1] = s12 * rho.imag
-            e1, e2 = np.conj(t0) * np.sum(b1 * y, -1), np.conj(t3) * np.sum(b2 * y, -1)
-            r = np.stack([e1.real, e1.imag, -e2.real, -e2.imag], axis=-1)
-        else:
-            # then the distance along the Bézier's normal at each sample's nearest point counts,
-            # the distance along it only a little (squared distance minimisation): the samples
-            # may slide along the curve, as the nearest point does
-            turn = np.conj(tangent)
-            u, v, yt = t0[..., None] * turn, t3[..., None] * turn, y * turn
-            # the columns of P1 = P0 + t0 (a + ib), P2 = P3 - t3 (c + id) along the curve (rows
-            # :q, weighed by SLIDE) and across it (rows q:), each product written in place
-            bu, bv = b1 * SLIDE, b2 * SLIDE
-            nbu, nbv, nb2 = -bu, -bv, -b2
-            for col, (f, h) in enumerate(((bu, u.real), (nbu, u.imag), (nbv, v.real), (bv, v.imag))):
-                np.multiply(f, h, out=design[..., :q, col])
-            for col, (f, h) in enumerate(((b1, u.imag), (b1, u.real), (nb2, v.imag), (nb2, v.real))):
-                np.multiply(f, h, out=design[..., q:, col])
-            target = np.concatenate([yt.real * SLIDE, yt.imag], axis=-1)[..., None]
-            across = np.swapaxes(design, -1, -2)
-            g = across @ design
-            r = (across @ target)[..., 0]
-            s11, s22 = g[..., 0, 0], g[..., 2, 2]
-        lam = 1e-4 * (s11 + s22) / 2 + 1e-12
-        g = g + lam[..., None, None] * np.eye(4)
-        r = r + lam[..., None] * hermite_x
-        for j, fixed in ((1, fixed0), (3, fixed3)):  # a smooth end's handle stays on the tangent
-            g[:, fixed, j, :] = 0.0
-            g[:, fixed, :, j] = 0.0
-            g[:, fixed, j, j] = 1.0
-            r[:, fixed, j] = 0.0
-        x = np.linalg.solve(g, r[..., None])[..., 0]
-        x[..., 0] = np.where(free0, x[..., 0], np.maximum(x[..., 0], 0.0))  # no handle turned back
-        x[..., 2] = np.where(free3, x[..., 2], np.maximum(x[..., 2], 0.0))
-        p1 = p0 + t0 * (x[..., 0] + 1j * x[..., 1])
-        p2 = p3 - t3 * (x[..., 2] + 1j * x[..., 3])
-        ctrl = np.stack([p0, p1, p2, p3], axis=-1)
+        tm = 3 * tau * m * w
+        b1, b2 = tm * m, tm * tau  # the Bernstein basis of the handles (masked)
+        y = zw - (tau * tau * (3 - 2 * tau) * w) * chord[:, None]  # the samples less the ends' part
+        x = np.zeros((4,) + chord.shape[1:])  # (4, F, S): a, b, c, d
+        g, r = _normal([b1, b2], dirs[[0, 2]], y, tangent)
+        lam = 1e-4 * (g[0][0] + g[1][1]) / 2 + 1e-12  # a ridge toward the Hermite handles
+        g00, g01, g11 = g[0][0] + lam, g[0][1], g[1][1] + lam
+        r0, r1 = r[0] + lam * hermite_x[0], r[1] + lam * hermite_x[1]
+        det = g00 * g11 - g01 * g01
+        x[0], x[2] = (g11 * r0 - g01 * r1) / det, (g00 * r1 - g01 * r0) / det
+        if loose.size:
+            x[:, :, loose] = _solve_loose(b1, b2, dirs, y, tangent, loose, lam, hermite_x, free0, free3)
+        x[0] = np.where(free0, x[0], np.maximum(x[0], 0.0))  # no handle turned back
+        x[2] = np.where(free3, x[2], np.maximum(x[2], 0.0))
+        p1 = p0 + x[0] * dirs[0] + x[1] * dirs[1]
+        p2 = p3 + x[2] * dirs[2] + x[3] * dirs[3]
+        ctrl = np.stack([p0, p1, p2, p3], axis=-1)  # (2, F, S, 4)
         tau, tangent, at = _nearest(ctrl, z, tau, tangent=step < reparametrise)  # no refit after the last
-        dev = np.max(np.abs(at - z) * w, axis=-1)
+        off = at - z
+        dev = np.max(np.sqrt(_dot(off, off)) * w, axis=0)
         if step == 0:
             best, best_dev = ctrl, dev
         else:  # each segment of each frame keeps its best fit (a refit can also do worse)
             better = dev < best_dev
             best = np.where(better[..., None], ctrl, best)
             best_dev = np.where(better, dev, best_dev)
+    best = best[0] + 1j * best[1]
     return best.reshape(lead + best.shape[1:]), best_dev.reshape(lead + best_dev.shape[1:])
 
 
+def _dot(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Dot products of vectors (2, ...) (x, y on the first axis): (...)."""
+    return p[0] * q[0] + p[1] * q[1]
+
+
+def _perp(p: np.ndarray) -> np.ndarray:
+    """Vectors (2, ...) turned a quarter anticlockwise (``i p``)."""
+    return np.stack([-p[1], p[0]])
+
+
+def _sum(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``sum(p * q)`` over the samples, arrays (..., Q, F, S): (..., F, S)."""
+    return np.sum(p * q, axis=-3)
+
+
+def _normal(basis: list, dirs: np.ndarray, y: np.ndarray, tangent: np.ndarray | None) -> tuple[list, list]:
+    """The normal equations of ``k`` handle coordinates of each segment of each frame.
+
+    Coordinate ``j`` moves its handle by ``basis[j] * dirs[j]`` at the samples; the fit
+    minimises the squared distance from ``y`` (the samples less the ends' part), and when a
+    ``tangent`` is given the part of it along the Bézier only weighs ``SLIDE ** 2`` (the samples
+    may slide along the curve, as the nearest point does).
+
+    Parameters
+    ----------
+    basis : list of k ndarrays, shape (Q, 1, S) or (Q, F, S)
+    dirs : ndarray, shape (k, 2, F, S)
+    y : ndarray, shape (2, Q, F, S)
+    tangent : ndarray, shape (2, Q, F, S), or None
+        The Bézier's unit tangent at the samples.
+
+    Returns
+    -------
+    g : k lists of k ndarrays (F, S)
+        The matrix, symmetric.
+    r : list of k ndarrays (F, S)
+        The right-hand side.
+    """
+    k = len(basis)
+    # |v|^2 - (1 - SLIDE^2) (T . v)^2: the identity's part is the sums of the basis alone
+    if tangent is not None:
+        along = [b * _dot(tangent, d[:, None]) for b, d in zip(basis, dirs)]
+        y_along = _dot(tangent, y)
+    g = [[None] * k for _ in range(k)]
+    r = []
+    for i in range(k):
+        r.append(_dot(dirs[i], _sum(y, basis[i])))
+        if tangent is not None:
+            r[i] = r[i] - (1 - SLIDE**2) * _sum(along[i], y_along)
+        for j in range(i, k):
+            gij = _dot(dirs[i], dirs[j]) * _sum(basis[i], basis[j])
+            if tangent is not None:
+                gij = gij - (1 - SLIDE**2) * _sum(along[i], along[j])
+            g[i][j] = g[j][i] = gij
+    return g, r
+
+
+def _solve_loose(b1, b2, dirs, y, tangent, loose, lam, hermite_x, free0, free3) -> np.ndarray:
+    """The four handle coordinates (4, F, L) of the segments ``loose`` (L,), those with a cusp
+    end, from the general 4 x 4 system; a smooth end's coordinate across its tangent is 0.
+    The arguments are :func:`fit`'s, ``lam`` (F, S) the ridge toward ``hermite_x``."""
+    sub = [b[..., loose] for b in (b1, b1, b2, b2)]
+    g, r = _normal(sub, dirs[..., loose], y[..., loose], None if tangent is None else tangent[..., loose])
+    g = np.stack([np.stack(row, axis=-1) for row in g], axis=-2)  # (F, L, 4, 4)
+    r = np.stack(r, axis=-1)
+    ridge = lam[:, loose]
+    g = g + ridge[..., None, None] * np.eye(4)
+    r[..., 0] += ridge * hermite_x[0][:, loose]
+    r[..., 2] += ridge * hermite_x[1][:, loose]
+    for j, fixed in ((1, ~free0[loose]), (3, ~free3[loose])):  # a smooth end's handle stays on the tangent
+        g[:, fixed, j, :] = 0.0
+        g[:, fixed, :, j] = 0.0
+        g[:, fixed, j, j] = 1.0
+        r[:, fixed, j] = 0.0
+    return np.moveaxis(np.linalg.solve(g, r[..., None])[..., 0], -1, 0)
+
+
 def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """``d / |d|``, or the fallback's direction where ``d`` vanishes."""
-    v = np.where(np.abs(d) > 1e-12 * (1 + np.abs(fallback)), d, fallback)
-    m = np.abs(v)
-    return np.where(m > 0, v / np.where(m > 0, m, 1.0), 1.0)
+    """``d / |d|`` of vectors (2, ...), or the fallback's direction (broadcast to ``d``) where ``d``
+    vanishes, or (1, 0) where both do."""
+    m = np.sqrt(_dot(d, d))
+    small = m <= 1e-12 * (1 + np.sqrt(_dot(fallback, fallback)))
+    if small.any():  # rare: only then the fallback's arrays
+        d = np.where(small, fallback, d)
+        m = np.sqrt(_dot(d, d))
+        d = np.where(m > 0, d, np.array([1.0, 0.0]).reshape((2,) + (1,) * (d.ndim - 1)))
+        m = np.where(m > 0, m, 1.0)
+    return d / m
 
 
 def _power(ctrl: np.ndarray) -> tuple:
-    """Power-basis coefficients ``k0 + k1 t + k2 t^2 + k3 t^3`` of Béziers (..., 4), each (..., 1)."""
-    c = ctrl[..., None, :]
-    c0, c1, c2, c3 = c[..., 0], c[..., 1], c[..., 2], c[..., 3]
+    """Power-basis coefficients ``k0 + k1 t + k2 t^2 + k3 t^3`` of Béziers (2, F, S, 4), each
+    (2, 1, F, S) to broadcast over the samples."""
+    c0, c1, c2, c3 = np.moveaxis(ctrl, -1, 0)[:, :, None]
     return c0, 3 * (c1 - c0), 3 * (c2 - 2 * c1 + c0), c3 - 3 * c2 + 3 * c1 - c0
 
 
 def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray,
              tangent: bool = True) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
-    """:data:`NEWTON` Newton steps of each parameter ``tau`` (F, S, Q) toward the point of the
-    Bézier ``ctrl`` (F, S, 4) nearest ``z``, kept in ``[0, 1]``; and the unit tangent (None
-    unless ``tangent``) and the point there."""
+    """:data:`NEWTON` Newton steps of each parameter ``tau`` toward the point of a Bézier nearest
+    a sample, kept in ``[0, 1]``.
+
+    Parameters
+    ----------
+    ctrl : ndarray, shape (2, F, S, 4)
+        Control points, x and y on the first axis.
+    z : ndarray, shape (2, Q, F, S)
+        The samples.
+    tau : ndarray, shape (Q, F, S) or (Q, 1, S)
+    tangent : bool
+        Whether to return the tangent.
+
+    Returns
+    -------
+    tau : ndarray, shape (Q, F, S)
+    tangent : ndarray, shape (2, Q, F, S), or None
+        The unit tangent at ``tau`` (None unless ``tangent``).
+    at : ndarray, shape (2, Q, F, S)
+        The point at ``tau``.
+    """
     k0, k1, k2, k3 = _power(ctrl)
+    k2d, k3d = 2 * k2, 3 * k3  # the derivative's
     for _ in range(NEWTON):
-        d2 = 2 * k2 + 6 * tau * k3
-        d1 = k1 + tau * (2 * k2 + 3 * tau * k3)
         e = k0 + tau * (k1 + tau * (k2 + tau * k3)) - z
-        num = (e * np.conj(d1)).real
-        den = (d1 * np.conj(d1)).real + (e * np.conj(d2)).real
-        step = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+        d1 = k1 + tau * (k2d + tau * k3d)
+        d2 = k2d + tau * (2 * k3d)
+        num = _dot(e, d1)
+        den = _dot(d1, d1) + _dot(e, d2)
+        step = np.divide(num, den, out=np.zeros_like(num), where=den > 0)
         tau = np.clip(tau - step, 0.0, 1.0)
     at = k0 + tau * (k1 + tau * (k2 + tau * k3))
     if not tangent:
         return tau, None, at
-    d1 = k1 + tau * (2 * k2 + 3 * tau * k3)
-    return tau, _unit(d1, ctrl[..., None, 3] - ctrl[..., None, 0]), at
+    d1 = k1 + tau * (k2d + tau * k3d)
+    return tau, _unit(d1, (ctrl[..., 3] - ctrl[..., 0])[:, None]), at
 
 
 #: Newton steps toward each sample's nearest point on the Bézier, per refit.

@@ -143,10 +143,10 @@ def test_nearest_without_the_tangent_moves_the_parameters_alike():
     from svgretarget.core.curves import _nearest
 
     rng = np.random.default_rng(3)
-    ctrl = rng.normal(size=(2, 5, 4)) + 1j * rng.normal(size=(2, 5, 4))
-    z = rng.normal(size=(2, 5, 7)) + 1j * rng.normal(size=(2, 5, 7))
-    tau = rng.uniform(size=(2, 5, 7))
+    ctrl = rng.normal(size=(2, 2, 5, 4))  # x and y of 2 frames' 5 Béziers
+    z = rng.normal(size=(2, 7, 2, 5))  # 7 samples of each
+    tau = rng.uniform(size=(7, 2, 5))
     t1, tangent, at1 = _nearest(ctrl, z, tau)
     t2, none, at2 = _nearest(ctrl, z, tau, tangent=False)
     assert none is None and np.array_equal(t1, t2) and np.array_equal(at1, at2)
-    assert np.allclose(np.abs(tangent), 1)
+    assert np.allclose(np.hypot(*tangent), 1)
