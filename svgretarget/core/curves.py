@@ -290,8 +290,7 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
         p1 = p0 + x[0] * dirs[0] + x[1] * dirs[1]
         p2 = p3 + x[2] * dirs[2] + x[3] * dirs[3]
         ctrl = np.stack([p0, p1, p2, p3], axis=-1)  # (2, F, S, 4)
-        tau, tangent, at = _nearest(ctrl, z, tau, tangent=step < reparametrise)  # no refit after the last
-        off = at - z
+        tau, tangent, off = _nearest(ctrl, z, tau, tangent=step < reparametrise)  # no refit after the last
         dev = np.max(np.sqrt(_dot(off, off)) * w, axis=0)
         if step == 0:
             best, best_dev = ctrl, dev
@@ -304,8 +303,9 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
 
 
 def _dot(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Dot products of vectors (2, ...) (x, y on the first axis): (...)."""
-    return p[0] * q[0] + p[1] * q[1]
+    """Dot products of vectors (2, ...) (x, y on the first axis): (...). einsum makes no
+    temporaries: on arrays this large the allocations cost more than the arithmetic."""
+    return np.einsum("i...,i...->...", p, q)
 
 
 def _perp(p: np.ndarray) -> np.ndarray:
@@ -315,7 +315,7 @@ def _perp(p: np.ndarray) -> np.ndarray:
 
 def _sum(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """``sum(p * q)`` over the samples, arrays (..., Q, F, S): (..., F, S)."""
-    return np.sum(p * q, axis=-3)
+    return np.einsum("...qfs,...qfs->...fs", p, q)
 
 
 def _normal(basis: list, dirs: np.ndarray, y: np.ndarray, tangent: np.ndarray | None) -> tuple[list, list]:
@@ -420,24 +420,36 @@ def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray,
     tau : ndarray, shape (Q, F, S)
     tangent : ndarray, shape (2, Q, F, S), or None
         The unit tangent at ``tau`` (None unless ``tangent``).
-    at : ndarray, shape (2, Q, F, S)
-        The point at ``tau``.
+    off : ndarray, shape (2, Q, F, S)
+        The point at ``tau`` less the sample.
     """
-    k0, k1, k2, k3 = _power(ctrl)
-    k2d, k3d = 2 * k2, 3 * k3  # the derivative's
+    k = _power(ctrl)
+    dk = (k[1], 2 * k[2], 3 * k[3])  # the derivative's
+    ddk = (dk[1], 2 * dk[2])
     for _ in range(NEWTON):
-        e = k0 + tau * (k1 + tau * (k2 + tau * k3)) - z
-        d1 = k1 + tau * (k2d + tau * k3d)
-        d2 = k2d + tau * (2 * k3d)
+        e = _poly(tau, k)
+        e -= z
+        d1 = _poly(tau, dk)
         num = _dot(e, d1)
-        den = _dot(d1, d1) + _dot(e, d2)
+        den = _dot(d1, d1)
+        den += _dot(e, _poly(tau, ddk))
         step = np.divide(num, den, out=np.zeros_like(num), where=den > 0)
-        tau = np.clip(tau - step, 0.0, 1.0)
-    at = k0 + tau * (k1 + tau * (k2 + tau * k3))
+        tau = np.clip(np.subtract(tau, step, out=step), 0.0, 1.0, out=step)
+    off = _poly(tau, k)
+    off -= z
     if not tangent:
-        return tau, None, at
-    d1 = k1 + tau * (k2d + tau * k3d)
-    return tau, _unit(d1, (ctrl[..., 3] - ctrl[..., 0])[:, None]), at
+        return tau, None, off
+    return tau, _unit(_poly(tau, dk), (ctrl[..., 3] - ctrl[..., 0])[:, None]), off
+
+
+def _poly(tau: np.ndarray, coef: tuple) -> np.ndarray:
+    """``sum(coef[j] * tau ** j)`` by Horner's rule, broadcast (2, Q, F, S), in one buffer."""
+    out = tau * coef[-1]
+    for c in coef[-2:0:-1]:
+        out += c
+        out *= tau
+    out += coef[0]
+    return out
 
 
 #: Newton steps toward each sample's nearest point on the Bézier, per refit.

@@ -146,7 +146,7 @@ def test_nearest_without_the_tangent_moves_the_parameters_alike():
     ctrl = rng.normal(size=(2, 2, 5, 4))  # x and y of 2 frames' 5 Béziers
     z = rng.normal(size=(2, 7, 2, 5))  # 7 samples of each
     tau = rng.uniform(size=(7, 2, 5))
-    t1, tangent, at1 = _nearest(ctrl, z, tau)
-    t2, none, at2 = _nearest(ctrl, z, tau, tangent=False)
-    assert none is None and np.array_equal(t1, t2) and np.array_equal(at1, at2)
+    t1, tangent, off1 = _nearest(ctrl, z, tau)
+    t2, none, off2 = _nearest(ctrl, z, tau, tangent=False)
+    assert none is None and np.array_equal(t1, t2) and np.array_equal(off1, off2)
     assert np.allclose(np.hypot(*tangent), 1)
