@@ -291,7 +291,7 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
         p2 = p3 + x[2] * dirs[2] + x[3] * dirs[3]
         ctrl = np.stack([p0, p1, p2, p3], axis=-1)  # (2, F, S, 4)
         tau, tangent, off = _nearest(ctrl, z, tau, tangent=step < reparametrise)  # no refit after the last
-        dev = np.max(np.sqrt(_dot(off, off)) * w, axis=0)
+        dev = np.sqrt(np.max(_dot(off, off) * w, axis=0))  # the root of the largest: of (F, S), not (Q, F, S)
         if step == 0:
             best, best_dev = ctrl, dev
         else:  # each segment of each frame keeps its best fit (a refit can also do worse)
@@ -425,14 +425,14 @@ def _nearest(ctrl: np.ndarray, z: np.ndarray, tau: np.ndarray,
     """
     k = _power(ctrl)
     dk = (k[1], 2 * k[2], 3 * k[3])  # the derivative's
-    ddk = (dk[1], 2 * dk[2])
     for _ in range(NEWTON):
         e = _poly(tau, k)
         e -= z
         d1 = _poly(tau, dk)
         num = _dot(e, d1)
-        den = _dot(d1, d1)
-        den += _dot(e, _poly(tau, ddk))
+        # e . z'' = e . (2 k2 + 6 k3 tau): the segments' coefficients dotted first, on the samples' scalars
+        den = _poly(tau, (_dot(e, dk[1]), _dot(e, 2 * dk[2])))
+        den += _dot(d1, d1)
         step = np.divide(num, den, out=np.zeros_like(num), where=den > 0)
         tau = np.clip(np.subtract(tau, step, out=step), 0.0, 1.0, out=step)
     off = _poly(tau, k)
