@@ -255,9 +255,12 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
     a = np.asarray(a, dtype=complex)
     lead, n = a.shape[:-1], a.shape[-1]
     a = a.reshape(-1, n)
-    segments = _segments(knots, n)
+    h, idx, tq, mask = _segments(knots, n)
+    samples = contour(a, n)[:, idx.T]  # (F, Q, S)
+    zk, dzk = evaluate(a, knots.u)  # (F, S)
     frames = max(1, BLOCK // n)
-    done = [_fit(a[i:i + frames], knots, segments, reparametrise) for i in range(0, max(a.shape[0], 1), frames)]
+    done = [_fit(samples[i:i + frames], zk[i:i + frames], dzk[i:i + frames], knots.cusp, h, tq, mask, reparametrise)
+            for i in range(0, max(a.shape[0], 1), frames)]
     ctrl, dev = np.concatenate([c for c, _ in done]), np.concatenate([d for _, d in done])
     return ctrl.reshape(lead + ctrl.shape[1:]), dev.reshape(lead + dev.shape[1:])
 
@@ -267,13 +270,28 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
 BLOCK = 2**14
 
 
-def _fit(a: np.ndarray, knots: Knots, segments: tuple, reparametrise: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`fit` of frames ``a`` (F, N), ``segments`` from :func:`_segments`: ctrl (F, S, 4), deviation (F, S)."""
-    n = a.shape[-1]
-    h, idx, tq, mask = segments
-    samples = np.moveaxis(contour(a, n)[:, idx.T], 1, 0)
+def _fit(samples: np.ndarray, zk: np.ndarray, dzk: np.ndarray, cusp: np.ndarray, h: np.ndarray,
+         tq: np.ndarray, mask: np.ndarray, reparametrise: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`fit` of a block of frames.
+
+    Parameters
+    ----------
+    samples : complex ndarray, shape (F, Q, S)
+        Each segment's samples (padded).
+    zk, dzk : complex ndarrays, shape (F, S)
+        The series and its derivative at the knots.
+    cusp : bool ndarray, shape (S,)
+    h, tq, mask
+        From :func:`_segments` (``tq`` and ``mask`` (S, Q)).
+    reparametrise : int
+
+    Returns
+    -------
+    ctrl : complex ndarray, shape (F, S, 4)
+    deviation : ndarray, shape (F, S)
+    """
+    samples = np.moveaxis(samples, 1, 0)
     z = np.stack([samples.real, samples.imag])  # (2, Q, F, S)
-    zk, dzk = evaluate(a, knots.u)  # (F, S)
     p0, d0 = np.stack([zk.real, zk.imag]), np.stack([dzk.real, dzk.imag])  # (2, F, S)
     p3, d3 = np.roll(p0, -1, axis=-1), np.roll(d0, -1, axis=-1)
     chord = p3 - p0
@@ -281,7 +299,7 @@ def _fit(a: np.ndarray, knots: Knots, segments: tuple, reparametrise: int) -> tu
     # each coordinate's handle direction: P1 = P0 + a t0 + b (i t0), P2 = P3 - c t3 - d (i t3)
     dirs = np.stack([t0, _perp(t0), -t3, -_perp(t3)])  # (4, 2, F, S)
     hermite_x = np.sqrt(_dot(d0, d0)) * h / 3, np.sqrt(_dot(d3, d3)) * h / 3  # a and c, (F, S)
-    free0, free3 = knots.cusp, np.roll(knots.cusp, -1)
+    free0, free3 = cusp, np.roll(cusp, -1)
     loose = np.flatnonzero(free0 | free3)  # the segments with a cusp end
     w = mask.T[:, None].astype(float)  # (Q, 1, S)
     zw = (z - p0[:, None]) * w  # the samples from P0, masked
