@@ -244,13 +244,14 @@ def fit(a: np.ndarray, knots: Knots, reparametrise: int = 2) -> tuple[np.ndarray
 
     Notes
     -----
-    The arithmetic runs on real arrays with the coordinates x, y on a leading axis of 2 (half
-    the work of complex products), then the samples of a segment (Q), then the frames and the
-    segments (F, S), so that a segment's values broadcast over whole contiguous planes; the handles are four coordinates per segment,
-    ``P1 = P0 + t0 (a + ib)`` and ``P2 = P3 - t3 (c + id)``, of which a smooth end keeps one
-    (``b = 0`` or ``d = 0``): a segment between smooth knots is a 2 x 2 system, solved in closed
-    form for all of them at once, and only the segments with a cusp end take the general solve.
-    The frames go in blocks of :data:`BLOCK` samples, whose arrays stay in the cache.
+    The arithmetic runs on real arrays (half the work of complex products): the coordinates
+    x, y on a leading axis of 2, then a segment's samples (Q), then the frames and the segments
+    (F, S), so that a segment's values broadcast over whole contiguous planes. The handles are
+    four coordinates per segment, ``P1 = P0 + t0 (a + ib)`` and ``P2 = P3 - t3 (c + id)``, of
+    which a smooth end keeps one (``b = 0`` or ``d = 0``): a segment between smooth knots is a
+    2 x 2 system, solved in closed form for all of them at once, and only the segments with a
+    cusp end take the general solve. The frames go in blocks of :data:`BLOCK` samples, whose
+    arrays stay in the cache.
     """
     a = np.asarray(a, dtype=complex)
     lead, n = a.shape[:-1], a.shape[-1]
@@ -375,7 +376,8 @@ def _normal(basis: list, dirs: np.ndarray, y: np.ndarray, tangent: np.ndarray | 
         The right-hand side.
     """
     k = len(basis)
-    # |v|^2 - (1 - SLIDE^2) (T . v)^2: the identity's part is the sums of the basis alone
+    # a residual v weighs |v|^2 - (1 - SLIDE^2) (T . v)^2: the first term needs only the sums
+    # of the basis (per segment: the directions are the same at every sample), the second the tangents
     if tangent is not None:
         along = [b * _dot(tangent, d[:, None]) for b, d in zip(basis, dirs)]
         y_along = _dot(tangent, y)
@@ -394,9 +396,25 @@ def _normal(basis: list, dirs: np.ndarray, y: np.ndarray, tangent: np.ndarray | 
 
 
 def _solve_loose(b1, b2, dirs, y, tangent, loose, lam, hermite_x, free0, free3) -> np.ndarray:
-    """The four handle coordinates (4, F, L) of the segments ``loose`` (L,), those with a cusp
-    end, from the general 4 x 4 system; a smooth end's coordinate across its tangent is 0.
-    The arguments are :func:`fit`'s, ``lam`` (F, S) the ridge toward ``hermite_x``."""
+    """The handle coordinates of the segments with a cusp end, from the general 4 x 4 system; a
+    smooth end's coordinate across its tangent is 0.
+
+    Parameters
+    ----------
+    b1, b2, dirs, y, tangent
+        As :func:`_fit` gives them to :func:`_normal`, for every segment.
+    loose : int ndarray, shape (L,)
+        The segments.
+    lam : ndarray, shape (F, S)
+        The weight of the ridge toward ``hermite_x`` (a and c, each (F, S)).
+    free0, free3 : bool ndarrays, shape (S,)
+        Whether each segment's start, end is a cusp.
+
+    Returns
+    -------
+    ndarray, shape (4, F, L)
+        a, b, c, d.
+    """
     sub = [b[..., loose] for b in (b1, b1, b2, b2)]
     g, r = _normal(sub, dirs[..., loose], y[..., loose], None if tangent is None else tangent[..., loose])
     g = np.stack([np.stack(row, axis=-1) for row in g], axis=-2)  # (F, L, 4, 4)
