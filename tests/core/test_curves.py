@@ -150,3 +150,33 @@ def test_nearest_without_the_tangent_moves_the_parameters_alike():
     t2, none, off2 = _nearest(ctrl, z, tau, tangent=False)
     assert none is None and np.array_equal(t1, t2) and np.array_equal(off1, off2)
     assert np.allclose(np.hypot(*tangent), 1)
+
+
+def test_first_fit_is_the_least_squares_of_the_handles():
+    """Without a refit the handles are the ridge least squares of the samples, the smooth ends'
+    handles along their tangent: by hand, segment by segment, in complex arithmetic."""
+    from svgretarget.core.curves import _knots
+
+    knots = _knots(np.arange(5) / 5, np.array([True, False, False, True, False]), False)  # every kind of segment
+    ctrl, _ = fit(A, knots, reparametrise=0)
+    u = knots.u
+    zk, dzk = evaluate(A, u)
+    for i in range(u.size):
+        j = (i + 1) % u.size
+        h = (u[j] - u[i]) % 1.0
+        s = np.flatnonzero((np.arange(N) / N - u[i]) % 1.0 < h)
+        tau = ((s / N - u[i]) % 1.0) / h
+        b0, b1, b2, b3 = (1 - tau) ** 3, 3 * tau * (1 - tau) ** 2, 3 * tau**2 * (1 - tau), tau**3
+        t0, t3 = dzk[i] / abs(dzk[i]), dzk[j] / abs(dzk[j])
+        y = Z[s] - (b0 + b1) * zk[i] - (b2 + b3) * zk[j]
+        # columns of the real coordinates a, b, c, d: P1 = P0 + t0 (a + ib), P2 = P3 - t3 (c + id)
+        cols = np.stack([b1 * t0, 1j * b1 * t0, -b2 * t3, -1j * b2 * t3], axis=1)
+        free = [True, knots.cusp[i], True, knots.cusp[j]]  # a smooth end has no b (d)
+        lam = 1e-4 * (np.sum(b1**2) + np.sum(b2**2)) / 2 + 1e-12
+        hermite = np.array([abs(dzk[i]) * h / 3, 0, abs(dzk[j]) * h / 3, 0])[free]
+        design = np.vstack([cols[:, free].real, cols[:, free].imag, np.sqrt(lam) * np.eye(sum(free))])
+        x = np.zeros(4)
+        x[free] = np.linalg.lstsq(design, np.concatenate([y.real, y.imag, np.sqrt(lam) * hermite]), rcond=None)[0]
+        assert x[0] > 0 and x[2] > 0  # no handle turned back: fit's clamp does not apply
+        assert np.allclose(ctrl[i, 1], zk[i] + t0 * (x[0] + 1j * x[1]), rtol=0, atol=1e-9)
+        assert np.allclose(ctrl[i, 2], zk[j] - t3 * (x[2] + 1j * x[3]), rtol=0, atol=1e-9)
