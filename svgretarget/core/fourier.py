@@ -16,9 +16,12 @@ def frequencies(n: int) -> np.ndarray:
 
 
 def descriptors(z: np.ndarray) -> np.ndarray:
-    """Fourier descriptors of sampled contours, ``fft(z) / N`` along the last axis (eq. 12)."""
+    """Fourier descriptors of sampled contours, ``fft(z) / N`` along the last axis (eq. 12).
+
+    The scaling is the FFT's own (``norm="forward"``): one pass less, and the same bits when N
+    is a power of two (a division by it is exact)."""
     z = np.asarray(z, dtype=complex)
-    return np.fft.fft(z, axis=-1) / z.shape[-1]
+    return np.fft.fft(z, axis=-1, norm="forward")
 
 
 def contour(a: np.ndarray, n: int | None = None) -> np.ndarray:
@@ -38,7 +41,7 @@ def contour(a: np.ndarray, n: int | None = None) -> np.ndarray:
     a = np.asarray(a, dtype=complex)
     big_n = a.shape[-1]
     if n is None or n == big_n:
-        return np.fft.ifft(a, axis=-1) * big_n
+        return np.fft.ifft(a, axis=-1, norm="forward")  # ifft(a) * N, as in descriptors
     if n < big_n:
         raise ValueError("contour(): n must be >= the number of descriptors")
     padded = np.zeros(a.shape[:-1] + (n,), dtype=complex)
@@ -48,7 +51,7 @@ def contour(a: np.ndarray, n: int | None = None) -> np.ndarray:
     if big_n % 2 == 0:
         padded[..., half] = a[..., half] / 2
         padded[..., n - half] = a[..., half] / 2
-    return np.fft.ifft(padded, axis=-1) * n
+    return np.fft.ifft(padded, axis=-1, norm="forward")
 
 
 def truncate(a: np.ndarray, n: int) -> np.ndarray:
@@ -154,12 +157,14 @@ def shift_searches(p: np.ndarray, searches, iterations: int = 3) -> list:
     """
     p = np.asarray(p, dtype=complex)
     n = p.shape[-1]
-    scores = np.fft.ifft(p, axis=-1) * n  # c(m) for integer m = 0..N-1
+    # c(m) for integer m = 0..N-1: the unnormalised inverse FFT (``norm="forward"``), which is
+    # ``ifft(p) * N`` bit for bit when N is a power of two (the scaling is exact) in one pass less
+    scores = np.fft.ifft(p, axis=-1, norm="forward")
     if iterations >= 1:
         # the first Newton step from an integer shift needs c, c', c'' there: inverse FFTs
         # score them at every integer shift at once, with no phasors
         theta = 2 * np.pi * frequencies(n) / n
-        derivs = [np.fft.ifft(p * (1j * theta) ** d, axis=-1) * n for d in (1, 2)]
+        derivs = [np.fft.ifft(p * (1j * theta) ** d, axis=-1, norm="forward") for d in (1, 2)]
     out = []
     for count, mode in searches:
         at = _peak_shifts(np.abs(scores) if mode == "abs" else scores.real, count)

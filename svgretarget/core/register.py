@@ -55,7 +55,7 @@ def _nearest_upright(ref: np.ndarray, key: np.ndarray, max_turn: float, refine: 
     v[0] = s[0] = 0
     p = np.conj(v) * s
     m0, _ = shift_candidates(p, 1, mode="real", iterations=0)
-    score = np.abs(np.fft.ifft(p) * n)
+    score = np.abs(np.fft.ifft(p, norm="forward"))  # |c(m)| at every integer shift
     m = int(round(float(m0[0]))) % n
     while True:  # a peak of a finite periodic sequence: the climb ends
         up = max((m - 1) % n, (m + 1) % n, key=lambda j: score[j])
