@@ -149,24 +149,32 @@ def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> l
 
 
 def solve_bands_affine(a: np.ndarray, maps: list, lower: float | None = None,
-                       solver: str = "enumerate") -> np.ndarray:
+                       solver: str = "enumerate", active: list | None = None) -> np.ndarray:
     """Weights (F, B, K) from linear terms ``a`` (F, nb, K) and :func:`band_maps`: the same
     answer as :func:`_solve_bands` for shared, equality-only systems, one product per band. With
-    ``lower``, the rows that leave the trust region ``w >= lower`` are solved again under it."""
+    ``lower``, the rows that leave the trust region ``w >= lower`` are solved again under it.
 
-    def solve(lin, p, q, g):
+    ``active``, a list with one entry per map (``None`` or a bool array (F, K)), gives the weights
+    each solve starts holding at the bound (see :func:`~svgretarget.core.qp.within_bound`), and is
+    updated in place to those held in its solution: passed from one alternation to the next (the
+    same rows, little changed), it lets most rows end in one active-set round."""
+
+    def solve(i, lin, p, q, g):
         w = lin @ p + q
         if lower is None:
             return w
-        return within_bound(g, lin, w, lower, solver)  # g shared by every row
+        w = within_bound(g, lin, w, lower, solver, None if active is None else active[i])  # g shared by every row
+        if active is not None:
+            active[i] = w <= lower
+        return w
 
     p, q, _, g = maps[0]
-    prior = solve(a.sum(1), p, q, g)
+    prior = solve(0, a.sum(1), p, q, g)
     if len(maps) == 1:
         return prior[:, None, :]
     out = np.empty(a.shape)
     for b, (p, q, lam, g) in enumerate(maps[1:]):
-        prior = solve(a[:, b] + lam * prior, p, q, g)
+        prior = solve(b + 1, a[:, b] + lam * prior, p, q, g)
         out[:, b] = prior
     return out
 

@@ -178,7 +178,8 @@ def solve_weights(
     return out
 
 
-def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solver: str = "enumerate") -> np.ndarray:
+def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solver: str = "enumerate",
+                 start: np.ndarray | None = None) -> np.ndarray:
     """Weights ``w`` (B, K) of the problems ``(g, a)`` with the rows that leave the trust region
     ``w >= lower`` (``lower <= 0``) solved again under it.
 
@@ -196,6 +197,12 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     w : ndarray, shape (B, K)
         Solutions without the bound.
     lower : float
+    start : bool ndarray, shape (B, K), optional
+        Weights to hold at the bound from the first round, e.g. those at it in the solution of a
+        nearby problem (``w_prev <= lower``: the previous alternation's). A good guess ends a row
+        in one round; the answer is the same, since the problem is strictly convex: its optimum and
+        its active set are unique, and the last round solves the same KKT system. Rows with nothing
+        (or everything) to start from hold the weights below the bound.
     """
     out = np.asarray(w, dtype=float)
     bad = np.any(out < lower - 1e-12, axis=1)
@@ -223,6 +230,9 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     unit = np.eye(k + 1)
     held = np.zeros((nbad, k + 1), dtype=bool)
     held[:, :k] = out[bad] < lower
+    if start is not None:  # warm: the guessed sets where there is one (all K held cannot sum to 1)
+        guess = start[bad]
+        held[:, :k] = np.where((guess.any(1) & ~guess.all(1))[:, None], guess, held[:, :k])
     x = out[bad]
     todo = np.arange(nbad)  # the rows still moving: a row that is done keeps its held set
     for _ in range(2 * k + 2):

@@ -290,13 +290,14 @@ def fit_weights(
     # each band's energy of the frame as one product; the finest band's real equations
     member = (flat_idx[:, None] == np.arange(nb)[None, :]).astype(float)  # (P N, nb)
     shrink = opts.shrink if nb > 1 and (opts.max_keys is None or opts.max_keys >= k) else 0.0
+    active = [None] * len(maps) if maps else None  # the trust region's active sets, round to round
     for it in range(opts.iterations + 1):
         # eq. 15 (eq. 14 with one band): each band's weights for the similarity held fixed, by
         # least squares against the frame brought back to the keys' pose and parametrisation
         e = shift_phasors(m, n)  # for the shift back here, the local similarity and the model
         u = shift_by(vrr, e, back=True) / s[:, None, None]
         a = (u.reshape(-1, parts * n) @ design).real.reshape(-1, nb, k)
-        w = solve_bands_affine(a, maps, bound(opts, k), opts.solver) if maps else _solve_bands(
+        w = solve_bands_affine(a, maps, bound(opts, k), opts.solver, active) if maps else _solve_bands(
             g, a, opts, method, growth)
         if shrink:
             flat = u.reshape(-1, parts * n)

@@ -86,3 +86,23 @@ def test_trust_region_with_one_shared_gram_matrix():
     assert np.any(got != free)
     assert np.array_equal(got, within_bound(np.broadcast_to(g, (300, 6, 6)), a, free, -0.25))
     assert np.array_equal(got, within_bound(np.repeat(g[None], 300, 0), a, free, -0.25))
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_trust_region_warm_start_gives_the_cold_solution(shared):
+    # held sets guessed from a nearby problem's solution, a wrong guess, an empty one: the
+    # active-set rounds end on the same (unique) active set, so on the same bits
+    from svgretarget.core.qp import within_bound
+
+    rng = np.random.default_rng(11)
+    k, b, lower = 6, 400, -0.25
+    x = rng.normal(size=(k, k + 2))
+    g = x @ x.T if shared else np.einsum("ij,kj->ik", x, x) + np.zeros((b, 1, 1))
+    a = 3 * rng.normal(size=(b, k))
+    gg = np.broadcast_to(g, (b, k, k)) if shared else g
+    free = solve_weights(gg, a)
+    cold = within_bound(g, a, free, lower)
+    near = a + 0.05 * rng.normal(size=a.shape)  # the next alternation's problem, say
+    warm_from = within_bound(g, near, solve_weights(gg, near), lower) <= lower
+    for start in (warm_from, rng.random((b, k)) < 0.3, np.zeros((b, k), dtype=bool), cold <= lower):
+        assert np.array_equal(within_bound(g, a, free, lower, start=start), cold)
