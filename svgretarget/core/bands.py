@@ -12,7 +12,7 @@ import numpy as np
 
 from .fourier import frequencies
 from .options import WeightOptions, bound
-from .qp import RIDGE, solve_weights, within_bound
+from .qp import bound_system, solve_weights, within_bound
 
 
 def default_band_edges(n: int) -> tuple[int, ...]:
@@ -125,19 +125,17 @@ def band_maps(g: np.ndarray, opts: WeightOptions, method: str, growth=None) -> l
     each band's solution is affine in its linear terms: ``w = a_b @ P + q`` from the inverse of the
     band's KKT matrix. Returns ``[(P, q, lam, G)]``: first the all-band (``single``) map, then one
     per band with its pull ``lam`` toward the band before and its regularised Gram matrix ``G``
-    (for the rows a trust region must solve again).
+    (for the rows a trust region must solve again), then ``G``'s
+    :func:`~svgretarget.core.qp.bound_system` for them: ``[(P, q, lam, G, system)]``.
 
     g (nb, K, K).
     """
     nb, k, _ = g.shape
 
     def affine(gb, lam):
-        s0 = np.trace(gb) / k  # the ridge of solve_weights, so both paths agree
-        kkt = np.zeros((k + 1, k + 1))
-        kkt[:k, :k] = gb + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
-        kkt[:k, k] = kkt[k, :k] = 1.0
-        inv = np.linalg.inv(kkt)
-        return inv[:k, :k].T, inv[:k, k], lam, gb
+        system = bound_system(gb)  # its KKT matrix has the ridge of solve_weights: both paths agree
+        inv = np.linalg.inv(system[1])
+        return inv[:k, :k].T, inv[:k, k], lam, gb, system
 
     maps = [affine(g.sum(0), 0.0)]
     if method == "single":
@@ -159,22 +157,22 @@ def solve_bands_affine(a: np.ndarray, maps: list, lower: float | None = None,
     updated in place to those held in its solution: passed from one alternation to the next (the
     same rows, little changed), it lets most rows end in one active-set round."""
 
-    def solve(i, lin, p, q, g):
+    def solve(i, lin, p, q, g, system):
         w = lin @ p + q
         if lower is None:
             return w
-        w = within_bound(g, lin, w, lower, solver, None if active is None else active[i])  # g shared by every row
+        w = within_bound(g, lin, w, lower, solver, None if active is None else active[i], system)  # g shared
         if active is not None:
             active[i] = w <= lower
         return w
 
-    p, q, _, g = maps[0]
-    prior = solve(0, a.sum(1), p, q, g)
+    p, q, _, g, system = maps[0]
+    prior = solve(0, a.sum(1), p, q, g, system)
     if len(maps) == 1:
         return prior[:, None, :]
     out = np.empty(a.shape)
-    for b, (p, q, lam, g) in enumerate(maps[1:]):
-        prior = solve(b + 1, a[:, b] + lam * prior, p, q, g)
+    for b, (p, q, lam, g, system) in enumerate(maps[1:]):
+        prior = solve(b + 1, a[:, b] + lam * prior, p, q, g, system)
         out[:, b] = prior
     return out
 

@@ -178,8 +178,34 @@ def solve_weights(
     return out
 
 
+def bound_system(g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """What :func:`within_bound` derives from one Gram matrix shared by all its rows, to compute
+    once where the matrix serves many calls (each band of :func:`~svgretarget.core.bands.band_maps`,
+    every alternation).
+
+    Parameters
+    ----------
+    g : ndarray, shape (K, K)
+
+    Returns
+    -------
+    gb : ndarray, shape (K, K)
+        ``g`` with the ridge of :func:`solve_weights`.
+    free : ndarray, shape (K + 1, K + 1)
+        The KKT matrix of ``min 1/2 x'Gx - a'x, sum x = 1`` with nothing held; a round of
+        :func:`within_bound` replaces a held weight's row by ``e_i`` (``x_i = lower``).
+    """
+    k = g.shape[-1]
+    s0 = np.trace(g) / k
+    gb = g + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
+    free = np.zeros((k + 1, k + 1))
+    free[:k, :k] = gb
+    free[:k, k] = free[k, :k] = 1.0
+    return gb, free
+
+
 def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solver: str = "enumerate",
-                 start: np.ndarray | None = None) -> np.ndarray:
+                 start: np.ndarray | None = None, system: tuple | None = None) -> np.ndarray:
     """Weights ``w`` (B, K) of the problems ``(g, a)`` with the rows that leave the trust region
     ``w >= lower`` (``lower <= 0``) solved again under it.
 
@@ -203,6 +229,8 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
         in one round; the answer is the same, since the problem is strictly convex: its optimum and
         its active set are unique, and the last round solves the same KKT system. Rows with nothing
         (or everything) to start from hold the weights below the bound.
+    system : tuple, optional
+        :func:`bound_system` of the shared ``g``, if at hand.
     """
     out = np.asarray(w, dtype=float)
     bad = np.any(out < lower - 1e-12, axis=1)
@@ -214,18 +242,16 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     ab = a[bad]
     shared = g.ndim == 2 or (g.shape[0] > 1 and g.strides[0] == 0)
     if shared:  # one matrix for all problems: its ridge and KKT matrix once
-        g1 = g if g.ndim == 2 else g[0]
-        s0 = np.trace(g1) / k
-        gb = g1 + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
+        gb, free = system if system is not None else bound_system(g if g.ndim == 2 else g[0])
     else:
         gb = np.ascontiguousarray(g[bad])
         s0 = np.trace(gb, axis1=1, axis2=2) / k
         gb = gb + (RIDGE * np.where(s0 > 0, s0, 1.0))[:, None, None] * np.eye(k)  # as solve_weights
-    # KKT of min 1/2 x'Gx - a'x, sum x = 1 with nothing held; a held weight's row becomes e_i
-    # (x_i = lower), and the last column (sum x = 1) is never held
-    free = np.zeros(gb.shape[:-2] + (k + 1, k + 1))
-    free[..., :k, :k] = gb
-    free[..., :k, k] = free[..., k, :k] = 1.0
+        # KKT of min 1/2 x'Gx - a'x, sum x = 1 with nothing held; a held weight's row becomes e_i
+        # (x_i = lower), and the last column (sum x = 1) is never held
+        free = np.zeros(gb.shape[:-2] + (k + 1, k + 1))
+        free[..., :k, :k] = gb
+        free[..., :k, k] = free[..., k, :k] = 1.0
     rhs_free = np.concatenate([ab, np.ones((nbad, 1))], axis=1)
     unit = np.eye(k + 1)
     held = np.zeros((nbad, k + 1), dtype=bool)

@@ -106,3 +106,18 @@ def test_trust_region_warm_start_gives_the_cold_solution(shared):
     warm_from = within_bound(g, near, solve_weights(gg, near), lower) <= lower
     for start in (warm_from, rng.random((b, k)) < 0.3, np.zeros((b, k), dtype=bool), cold <= lower):
         assert np.array_equal(within_bound(g, a, free, lower, start=start), cold)
+
+
+def test_trust_region_system_computed_once_is_the_same():
+    # bound_system's ridge and KKT matrix, passed in, are those within_bound derives itself
+    from svgretarget.core.qp import bound_system, within_bound
+
+    rng = np.random.default_rng(5)
+    x = rng.normal(size=(5, 7))
+    g = x @ x.T
+    a = 3 * rng.normal(size=(200, 5))
+    free = solve_weights(np.broadcast_to(g, (200, 5, 5)), a)
+    gb, kkt = bound_system(g)
+    assert gb.shape == (5, 5) and kkt.shape == (6, 6) and np.array_equal(kkt[:5, :5], gb)
+    assert np.array_equal(kkt[5], [1, 1, 1, 1, 1, 0]) and np.array_equal(kkt[:, 5], [1, 1, 1, 1, 1, 0])
+    assert np.array_equal(within_bound(g, a, free, -0.2, system=(gb, kkt)), within_bound(g, a, free, -0.2))
