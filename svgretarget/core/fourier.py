@@ -200,9 +200,15 @@ def _peak_shifts(key: np.ndarray, count: int) -> np.ndarray:
     peak[..., :-1] &= key[..., :-1] >= key[..., 1:]
     peak[..., -1] &= key[..., -1] >= key[..., 0]
     neg = np.where(peak, -key, np.inf)  # minus the score of each peak
-    top = np.argpartition(neg, count - 1, axis=-1)[..., :count]
-    ranked = np.take_along_axis(top, np.argsort(np.take_along_axis(neg, top, -1), axis=-1), -1)
-    valid = np.take_along_axis(peak, ranked, -1)
+    # the best left, count times (a few vectorised scans: faster than a partition for few peaks)
+    ranked = np.empty(key.shape[:-1] + (count,), dtype=np.intp)
+    valid = np.empty(ranked.shape, dtype=bool)
+    for c in range(count):
+        best = np.argmin(neg, axis=-1)[..., None]
+        ranked[..., c:c + 1] = best
+        valid[..., c:c + 1] = np.take_along_axis(neg, best, -1) < np.inf  # a peak, not one taken
+        if c < count - 1:
+            np.put_along_axis(neg, best, np.inf, -1)
     return np.where(valid, ranked, ranked[..., :1])
 
 

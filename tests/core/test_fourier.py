@@ -87,3 +87,21 @@ def test_shift_searches_are_the_searches_alone():
         for (m, c), (count, mode) in zip(both, [(3, "abs"), (1, "real")]):
             m1, c1 = shift_candidates(p, count, mode, iterations)
             assert np.array_equal(m, m1) and np.array_equal(c, c1)
+
+
+def test_peak_shifts_are_the_best_cyclic_maxima_best_first():
+    from svgretarget.core.fourier import _peak_shifts
+
+    rng = np.random.default_rng(3)
+    n = 32
+    key = rng.normal(size=(40, n))
+    key[0] = np.cos(2 * np.pi * (np.arange(n) - 5) / n)  # one peak: it is repeated
+    key[1] = np.cos(4 * np.pi * np.arange(n) / n)  # two, at 0 and n/2
+    for count in (1, 2, 3, 5):
+        got = _peak_shifts(key, count)
+        for row, shifts in zip(key, got):
+            peaks = [i for i in range(n) if row[i] >= row[i - 1] and row[i] >= row[(i + 1) % n]]
+            best = sorted(peaks, key=lambda i: -row[i])[:count]
+            assert list(shifts) == best + [best[0]] * (count - len(best))
+    assert list(_peak_shifts(key, 3)[0]) == [5, 5, 5]
+    assert sorted(_peak_shifts(key, 3)[1][:2]) == [0, n // 2]
