@@ -233,12 +233,12 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
         :func:`bound_system` of the shared ``g``, if at hand.
     """
     out = np.asarray(w, dtype=float)
-    bad = np.any(out < lower - 1e-12, axis=1)
-    if not bad.any():
+    bad = np.flatnonzero(np.any(out < lower - 1e-12, axis=1))  # integer rows: one gather each
+    if not bad.size:
         return out
     out = out.copy()
     k = out.shape[1]
-    nbad = int(bad.sum())
+    nbad = bad.size
     ab = a[bad]
     shared = g.ndim == 2 or (g.shape[0] > 1 and g.strides[0] == 0)
     if shared:  # one matrix for all problems: its ridge and KKT matrix once
@@ -254,13 +254,13 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
         free[..., :k, k] = free[..., k, :k] = 1.0
     rhs_free = np.concatenate([ab, np.ones((nbad, 1))], axis=1)
     unit = np.eye(k + 1)
+    x = out[bad]
     held = np.zeros((nbad, k + 1), dtype=bool)
-    held[:, :k] = out[bad] < lower
+    held[:, :k] = x < lower
     if start is not None:  # warm: the guessed sets where there is one (all K held cannot sum to 1)
         guess = start[bad]
         held[:, :k] = np.where((guess.any(1) & ~guess.all(1))[:, None], guess, held[:, :k])
-    x = out[bad]
-    todo = np.arange(nbad)  # the rows still moving: a row that is done keeps its held set
+    todo = slice(None)  # the rows still moving (all, by a slice: no gathers); a row done keeps its held set
     for _ in range(2 * k + 2):
         ht = held[todo]
         kkt = np.where(ht[:, :, None], unit, free if shared else free[todo])
@@ -272,8 +272,9 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
         release = ht & (mult < -1e-12 * (1 + np.abs(at)))
         x[todo] = xt
         moved = low.any(1)
-        held[todo, :k] = (ht | low) & ~np.where(moved[:, None], False, release)
-        todo = todo[moved | release.any(1)]
+        held[todo, :k] = (ht | low) & ~(release & ~moved[:, None])  # lets go only when none joins
+        still = moved | release.any(1)
+        todo = np.flatnonzero(still) if isinstance(todo, slice) else todo[still]
         if not todo.size:
             break
     x = np.where(held[:, :k], lower, x)
