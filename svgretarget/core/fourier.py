@@ -199,7 +199,8 @@ def _peak_shifts(key: np.ndarray, count: int) -> np.ndarray:
     peak[..., 0] = key[..., 0] >= key[..., -1]
     peak[..., :-1] &= key[..., :-1] >= key[..., 1:]
     peak[..., -1] &= key[..., -1] >= key[..., 0]
-    neg = np.where(peak, -key, np.inf)  # minus the score of each peak
+    neg = -key  # minus the score of each peak, inf elsewhere (putmask: a third of a where's time)
+    np.putmask(neg, ~peak, np.inf)
     # the best left, count times (a few vectorised scans: faster than a partition for few peaks)
     ranked = np.empty(key.shape[:-1] + (count,), dtype=np.intp)
     valid = np.empty(ranked.shape, dtype=bool)
