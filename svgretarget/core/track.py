@@ -106,6 +106,7 @@ def viterbi(unary: np.ndarray, transition: np.ndarray) -> np.ndarray:
     unary : ndarray, shape (F, H)
     transition : ndarray, shape (F - 1, H, H)
         ``transition[f, i, j]``: from hypothesis ``i`` of frame ``f`` to ``j`` of frame ``f + 1``.
+        Costs may be ``inf``, not NaN.
 
     Returns
     -------
@@ -121,17 +122,31 @@ def viterbi(unary: np.ndarray, transition: np.ndarray) -> np.ndarray:
     [0, 0, 0]
     """
     f, h = unary.shape
-    back = np.zeros((max(f - 1, 0), h), dtype=np.int64)
-    acc = unary[0].copy()
-    to = np.arange(h)
-    for i in range(f - 1):
-        total = acc[:, None] + transition[i]  # (from, to)
-        back[i] = np.argmin(total, axis=0)
-        acc = total[back[i], to] + unary[i + 1]
     path = np.empty(f, dtype=np.int64)
-    path[-1] = int(np.argmin(acc))
+    if f == 0:
+        return path
+    # H is a handful: plain floats in lists take half the time of a few numpy calls per frame,
+    # with the same sums (one addition each) and ties to the lower index (strict <, as argmin)
+    un, tr, hs = unary.tolist(), transition.tolist(), range(h)
+    acc, back = un[0], []
+    for i in range(f - 1):
+        ti, best, arg = tr[i], [], []
+        for j in hs:
+            b, q = acc[0] + ti[0][j], 0
+            for r in range(1, h):
+                v = acc[r] + ti[r][j]
+                if v < b:
+                    b, q = v, r
+            best.append(b)
+            arg.append(q)
+        nxt = un[i + 1]
+        acc = [best[j] + nxt[j] for j in hs]
+        back.append(arg)
+    j = min(hs, key=acc.__getitem__)  # the first least
+    path[-1] = j
     for i in range(f - 2, -1, -1):
-        path[i] = back[i, path[i + 1]]
+        j = back[i][j]
+        path[i] = j
     return path
 
 

@@ -29,6 +29,32 @@ def test_viterbi_finds_the_least_cost_path(frames, hyps, seed):
     assert cost(viterbi(unary, trans)) == pytest.approx(best)
 
 
+def _viterbi_by_arrays(unary, transition):
+    # the same recursion in numpy, one frame at a time: the reference for bits and ties
+    f, h = unary.shape
+    back = np.zeros((max(f - 1, 0), h), dtype=np.int64)
+    acc = unary[0].copy()
+    for i in range(f - 1):
+        total = acc[:, None] + transition[i]
+        back[i] = np.argmin(total, axis=0)
+        acc = total[back[i], np.arange(h)] + unary[i + 1]
+    path = np.empty(f, dtype=np.int64)
+    path[-1] = np.argmin(acc)
+    for i in range(f - 2, -1, -1):
+        path[i] = back[i, path[i + 1]]
+    return path
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_viterbi_ties_and_infinities_as_argmin(seed):
+    rng = np.random.default_rng(seed)
+    f, h = int(rng.integers(1, 150)), int(rng.integers(1, 6))
+    unary = np.round(rng.uniform(0, 3, (f, h)), 1)  # rounded: many ties
+    trans = np.round(rng.uniform(0, 3, (f - 1, h, h)), 1)
+    unary[rng.random(unary.shape) < 0.2] = np.inf
+    assert np.array_equal(viterbi(unary, trans), _viterbi_by_arrays(unary, trans))
+
+
 def test_transition_costs_are_capped_and_see_rotation_not_start():
     s = np.array([[1.0, np.exp(1j * np.pi)], [np.exp(0.1j), np.exp(1j * (np.pi + 0.1))]])
     w = np.zeros((2, 2, 3))
