@@ -178,7 +178,34 @@ def solve_weights(
     return out
 
 
-def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solver: str = "enumerate") -> np.ndarray:
+def bound_system(g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """What :func:`within_bound` derives from one Gram matrix shared by all its rows, to compute
+    once where the matrix serves many calls (each band of :func:`~svgretarget.core.bands.band_maps`,
+    every alternation).
+
+    Parameters
+    ----------
+    g : ndarray, shape (K, K)
+
+    Returns
+    -------
+    gb : ndarray, shape (K, K)
+        ``g`` with the ridge of :func:`solve_weights`.
+    free : ndarray, shape (K + 1, K + 1)
+        The KKT matrix of ``min 1/2 x'Gx - a'x, sum x = 1`` with nothing held; a round of
+        :func:`within_bound` replaces a held weight's row by ``e_i`` (``x_i = lower``).
+    """
+    k = g.shape[-1]
+    s0 = np.trace(g) / k
+    gb = g + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
+    free = np.zeros((k + 1, k + 1))
+    free[:k, :k] = gb
+    free[:k, k] = free[k, :k] = 1.0
+    return gb, free
+
+
+def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solver: str = "enumerate",
+                 start: np.ndarray | None = None, system: tuple | None = None) -> np.ndarray:
     """Weights ``w`` (B, K) of the problems ``(g, a)`` with the rows that leave the trust region
     ``w >= lower`` (``lower <= 0``) solved again under it.
 
@@ -196,35 +223,44 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
     w : ndarray, shape (B, K)
         Solutions without the bound.
     lower : float
+    start : bool ndarray, shape (B, K), optional
+        Weights to hold at the bound from the first round, e.g. those at it in the solution of a
+        nearby problem (``w_prev <= lower``: the previous alternation's). A good guess ends a row
+        in one round; the answer is the same, since the problem is strictly convex: its optimum and
+        its active set are unique, and the last round solves the same KKT system. Rows with nothing
+        (or everything) to start from hold the weights below the bound.
+    system : tuple, optional
+        :func:`bound_system` of the shared ``g``, if at hand.
     """
     out = np.asarray(w, dtype=float)
-    bad = np.any(out < lower - 1e-12, axis=1)
-    if not bad.any():
+    bad = np.flatnonzero(np.any(out < lower - 1e-12, axis=1))  # integer rows: one gather each
+    if not bad.size:
         return out
     out = out.copy()
     k = out.shape[1]
-    nbad = int(bad.sum())
+    nbad = bad.size
     ab = a[bad]
     shared = g.ndim == 2 or (g.shape[0] > 1 and g.strides[0] == 0)
     if shared:  # one matrix for all problems: its ridge and KKT matrix once
-        g1 = g if g.ndim == 2 else g[0]
-        s0 = np.trace(g1) / k
-        gb = g1 + RIDGE * (s0 if s0 > 0 else 1.0) * np.eye(k)
+        gb, free = system if system is not None else bound_system(g if g.ndim == 2 else g[0])
     else:
         gb = np.ascontiguousarray(g[bad])
         s0 = np.trace(gb, axis1=1, axis2=2) / k
         gb = gb + (RIDGE * np.where(s0 > 0, s0, 1.0))[:, None, None] * np.eye(k)  # as solve_weights
-    # KKT of min 1/2 x'Gx - a'x, sum x = 1 with nothing held; a held weight's row becomes e_i
-    # (x_i = lower), and the last column (sum x = 1) is never held
-    free = np.zeros(gb.shape[:-2] + (k + 1, k + 1))
-    free[..., :k, :k] = gb
-    free[..., :k, k] = free[..., k, :k] = 1.0
+        # KKT of min 1/2 x'Gx - a'x, sum x = 1 with nothing held; a held weight's row becomes e_i
+        # (x_i = lower), and the last column (sum x = 1) is never held
+        free = np.zeros(gb.shape[:-2] + (k + 1, k + 1))
+        free[..., :k, :k] = gb
+        free[..., :k, k] = free[..., k, :k] = 1.0
     rhs_free = np.concatenate([ab, np.ones((nbad, 1))], axis=1)
     unit = np.eye(k + 1)
-    held = np.zeros((nbad, k + 1), dtype=bool)
-    held[:, :k] = out[bad] < lower
     x = out[bad]
-    todo = np.arange(nbad)  # the rows still moving: a row that is done keeps its held set
+    held = np.zeros((nbad, k + 1), dtype=bool)
+    held[:, :k] = x < lower
+    if start is not None:  # warm: the guessed sets where there is one (all K held cannot sum to 1)
+        guess = start[bad]
+        held[:, :k] = np.where((guess.any(1) & ~guess.all(1))[:, None], guess, held[:, :k])
+    todo = slice(None)  # the rows still moving (all, by a slice: no gathers); a row done keeps its held set
     for _ in range(2 * k + 2):
         ht = held[todo]
         kkt = np.where(ht[:, :, None], unit, free if shared else free[todo])
@@ -236,8 +272,9 @@ def within_bound(g: np.ndarray, a: np.ndarray, w: np.ndarray, lower: float, solv
         release = ht & (mult < -1e-12 * (1 + np.abs(at)))
         x[todo] = xt
         moved = low.any(1)
-        held[todo, :k] = (ht | low) & ~np.where(moved[:, None], False, release)
-        todo = todo[moved | release.any(1)]
+        held[todo, :k] = (ht | low) & ~(release & ~moved[:, None])  # lets go only when none joins
+        still = moved | release.any(1)
+        todo = np.flatnonzero(still) if isinstance(todo, slice) else todo[still]
         if not todo.size:
             break
     x = np.where(held[:, :k], lower, x)
