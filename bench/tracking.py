@@ -23,13 +23,10 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-import numpy as np
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from cases import KINDS, Case, all_cases  # noqa: E402
-from metrics import (FLIP_DEGREES, SequenceMetrics, fitted_rotation, markdown, sequence_metrics,  # noqa: E402
-                     summarize)
+from metrics import FLIP_DEGREES, fitted_rotation, markdown, sequence_metrics, summarize  # noqa: E402
 from run import METHODS  # noqa: E402
 
 from svgretarget.api import capture_retarget  # noqa: E402

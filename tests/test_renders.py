@@ -1,7 +1,6 @@
 """Review renders: output.png and output.video (resvg), side by side, validation without the extra."""
 
 import io
-import os
 
 import numpy as np
 import pytest

@@ -19,7 +19,6 @@ blends' simplex). Greedy is the default.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np

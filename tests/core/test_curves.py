@@ -51,7 +51,7 @@ def test_batch_shares_one_count():
 # --- knots at the artist's nodes (drawn_knots, plan, fit) ---------------------------------------
 
 from svgretarget.core.contour import resample  # noqa: E402
-from svgretarget.core.curves import Knots, drawn_knots, even_knots, fit, plan  # noqa: E402
+from svgretarget.core.curves import drawn_knots, even_knots, fit, plan  # noqa: E402
 from svgretarget.io.pathdata import polylines  # noqa: E402
 from svgretarget.stages.sample import _node_params  # noqa: E402
 
