@@ -73,15 +73,21 @@ def test_trust_region_active_set_equals_exact_enumeration(k):
     assert np.all(got >= lower - 1e-12) and np.allclose(got.sum(1), 1.0)
 
 
+def _shared_problems(seed: int, k: int, count: int):
+    """One (K, K) Gram matrix shared by ``count`` problems: ``(g, a, free)``, ``free`` their
+    solutions without the bound."""
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=(k, k + 2))
+    g = x @ x.T
+    a = 3 * rng.normal(size=(count, k))
+    return g, a, solve_weights(np.broadcast_to(g, (count, k, k)), a)
+
+
 def test_trust_region_with_one_shared_gram_matrix():
     # (K, K) for all problems, a broadcast of it, and one copy per problem: the same bits
     from svgretarget.core.qp import within_bound
 
-    rng = np.random.default_rng(7)
-    x = rng.normal(size=(6, 8))
-    g = x @ x.T
-    a = 3 * rng.normal(size=(300, 6))
-    free = solve_weights(np.broadcast_to(g, (300, 6, 6)), a)
+    g, a, free = _shared_problems(7, 6, 300)
     got = within_bound(g, a, free, -0.25)
     assert np.any(got != free)
     assert np.array_equal(got, within_bound(np.broadcast_to(g, (300, 6, 6)), a, free, -0.25))
@@ -112,11 +118,7 @@ def test_trust_region_system_computed_once_is_the_same():
     # bound_system's ridge and KKT matrix, passed in, are those within_bound derives itself
     from svgretarget.core.qp import bound_system, within_bound
 
-    rng = np.random.default_rng(5)
-    x = rng.normal(size=(5, 7))
-    g = x @ x.T
-    a = 3 * rng.normal(size=(200, 5))
-    free = solve_weights(np.broadcast_to(g, (200, 5, 5)), a)
+    g, a, free = _shared_problems(5, 5, 200)
     gb, kkt = bound_system(g)
     assert gb.shape == (5, 5) and kkt.shape == (6, 6) and np.array_equal(kkt[:5, :5], gb)
     assert np.array_equal(kkt[5], [1, 1, 1, 1, 1, 0]) and np.array_equal(kkt[:, 5], [1, 1, 1, 1, 1, 0])
