@@ -236,3 +236,49 @@ def bbox_similarity(frames: np.ndarray, keys: np.ndarray, samples: int | None = 
     with np.errstate(divide="ignore", invalid="ignore"):
         residual = err / _energy(v)[:, None]
     return SimilarityFit(scale, trans, m, residual)
+
+
+def neighbour_similarity(frames: np.ndarray, candidates: int = 3, tie: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+    """How each frame moved from the one before: the similarity that maps frame ``f`` onto frame
+    ``f + 1``, over all start points, with no key involved.
+
+    Consecutive frames of an animation are nearly the same shape, so this registration has none
+    of the ambiguity of matching a frame to the keys (two keys that a quarter turn maps onto each
+    other, a body with five-fold symmetry). Rival peaks that fit alike (an ellipse turned half way
+    round) are decided toward the least turn: frames move little from one to the next.
+
+    Parameters
+    ----------
+    frames : complex ndarray, shape (F, N)
+        Descriptors of one outline per frame.
+    candidates : int
+        Rival start points scored per pair.
+    tie : float
+        Peaks whose residual is within ``(1 + tie)`` of the best (plus 1e-9) count as alike.
+
+    Returns
+    -------
+    scale : complex ndarray, shape (F - 1,)
+        ``frame[f + 1] ~ scale[f] * shift(frame[f], m) + t``.
+    residual : ndarray, shape (F - 1,)
+        Relative squared error left by that alignment: small where the frames are one shape
+        moved, large at a cut.
+
+    Examples
+    --------
+    >>> from svgretarget.core.fourier import descriptors
+    >>> z = np.exp(2j * np.pi * np.arange(64) / 64) * (1 + 0.3 * np.cos(4 * np.pi * np.arange(64) / 64))
+    >>> a = descriptors(np.stack([z, 1.5 * np.exp(0.2j) * np.roll(z, 5)]))
+    >>> s, r = neighbour_similarity(a)
+    >>> round(float(abs(s[0])), 6), round(float(np.angle(s[0])), 6), bool(r[0] < 1e-9)
+    (1.5, 0.2, True)
+    """
+    v = np.asarray(frames, dtype=complex)
+    if v.shape[0] < 2:
+        return np.zeros(0, dtype=complex), np.zeros(0)
+    fit = fourier_similarity(v[1:], v[:-1][:, None, :], candidates, refine=3)
+    best = np.min(fit.residual, axis=1, keepdims=True)
+    alike = fit.residual <= best * (1 + tie) + 1e-9
+    pick = np.argmin(np.where(alike, np.abs(np.angle(fit.scale)), np.inf), axis=1)
+    rows = np.arange(pick.size)
+    return fit.scale[rows, pick], fit.residual[rows, pick]

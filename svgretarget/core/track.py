@@ -2,25 +2,36 @@
 once by dynamic programming (Viterbi).
 
 A frame alone cannot always tell its rotation: a near-symmetric body turned by a fifth of a
-circle, or an ellipse turned half way round, fits nearly as well, and with extrapolated weights
-sometimes better. The frames of an animation move little from one to the next, so each frame
-keeps several fitted hypotheses (key, start point, rotation basin) and the path through them that
-best trades fit against motion is chosen:
+circle, an ellipse turned half way round, or two keys that a quarter turn maps onto each other
+fit alike. The frames of an animation say more about each other than about the keys: registered
+onto its neighbour (:func:`~svgretarget.core.similarity.neighbour_similarity`), a frame tells how
+much the character turned and grew since the one before, with none of that ambiguity. So each
+frame keeps several fitted hypotheses (key, start point, rotation basin) and the path through
+them that best agrees with both is chosen:
 
     cost(path) = sum_f  unary(f, h_f)  +  sum_f  transition(h_f, h_f+1)
 
 * ``unary`` is ``log(error + floor)``: a hypothesis twice as bad as another costs ``log 2`` more,
-  whatever the frame's size or noise, plus a faint pull toward the keys' own orientation, which
-  decides only where nothing else does (a round outline, whose rotation the fit cannot see).
-* ``transition`` is a truncated quadratic in the change of rotation, log-scale and weights:
-  smooth motion is cheap, and any jump costs at most ``cap``, so a sequence of independent poses
-  is not forced to look smooth and a real cut in the motion costs a bounded amount.
+  whatever the frame's size or noise; plus a pull toward the keys' own orientation, which decides
+  between readings that fit alike; plus a price on any reading other than the key a frame equals
+  (up to a similarity), where it equals one.
+* ``transition`` between neighbours that one similarity aligns (not a cut): a quadratic in how
+  far the hypotheses' change of rotation and log-scale departs from the neighbours' own, past a
+  free margin of ``follow``, with no cap, in units of what that registration can tell
+  (``sqrt(residual / rotational energy)``: a round outline tells little). Within a basin the
+  frame's own fit chooses: the weights of consecutive frames can differ a lot where the keys
+  look alike, so their change is no evidence here. A
+  jump of a fifth of a circle inside a run of aligned frames is then far dearer than any better
+  fit of a few frames buys: the orientation relative to the keys is one choice per run, made from
+  all of its frames. At a cut (the neighbours far apart even when aligned), or with no neighbour
+  registration, the change itself is priced and capped at ``cap``, so a real jump costs a
+  bounded amount.
 
-Translation is left out of the transition on purpose. Measured from the origin, a similarity's
-translation mixes in its rotation (``t = centroid - s * key centroid``), so turning a hypothesis
-moves its translation by the keys' distance from the origin; measured at the character's
-centroid, the only origin free of that, every hypothesis of a frame puts the character at the
-same place, so translation cannot tell them apart.
+Translation is left out on purpose. Measured from the origin, a similarity's translation mixes
+in its rotation (``t = centroid - s * key centroid``), so turning a hypothesis moves its
+translation by the keys' distance from the origin; measured at the character's centroid, the only
+origin free of that, every hypothesis of a frame puts the character at the same place, so
+translation cannot tell them apart.
 """
 
 from __future__ import annotations
@@ -33,6 +44,10 @@ import numpy as np
 FLOOR = 1e-6
 
 
+#: Two hypotheses of a frame whose rotations differ by more than this are rival readings.
+RIVAL = np.radians(20.0)
+
+
 @dataclass(frozen=True)
 class TrackOptions:
     """Costs of the path through the hypotheses; see the module docstring.
@@ -40,18 +55,26 @@ class TrackOptions:
     Attributes
     ----------
     rotation : float
-        Rotation change per frame (radians) that costs 1/2.
+        At a cut: rotation change per frame (radians) that costs 1/2.
     scale : float
-        Change of log-scale per frame that costs 1/2.
+        At a cut: change of log-scale per frame that costs 1/2.
     weights : float
-        Change of the weight vector (Euclidean) per frame that costs 1/2.
+        At a cut: change of the weight vector (Euclidean) per frame that costs 1/2.
     cap : float
-        The most a transition can cost.
+        The most a transition at a cut can cost.
     upright : float
-        Cost of a hypothesis turned half way round from the keys, relative to one not turned
-        (``upright * (1 - cos(rotation)) / 2``); faint on purpose.
+        Cost of a reading turned half way round from the keys, relative to one not turned
+        (``upright * (1 - cos(rotation)) / 2``): it decides between readings that fit alike.
     smoothness : float
         Multiplies every transition cost (0: each frame on its own).
+    follow : float
+        Between aligned neighbours: departures from their own change of rotation (radians) and
+        of log-scale up to this are free (hypotheses of one basin scatter that much); beyond it,
+        each further ``spread`` costs 1/2, ``spread`` at least ``follow / 2``.
+    cut : float
+        Neighbours whose alignment leaves more relative squared error than this are a cut.
+    key : float
+        Cost of a reading other than the key a frame equals (up to a similarity).
     """
 
     rotation: float = np.radians(15.0)
@@ -60,9 +83,69 @@ class TrackOptions:
     cap: float = 4.0
     upright: float = 0.02
     smoothness: float = 1.0
+    follow: float = np.radians(10.0)
+    cut: float = 0.25
+    key: float = 2.0
 
 
-def unary_costs(error: np.ndarray, scale: np.ndarray, opts: TrackOptions) -> np.ndarray:
+@dataclass(frozen=True)
+class Neighbours:
+    """What consecutive frames say of each other (see
+    :func:`~svgretarget.core.similarity.neighbour_similarity`).
+
+    Attributes
+    ----------
+    scale : complex ndarray, shape (F - 1,)
+        Frame ``f + 1`` is about ``scale[f]`` times frame ``f`` (turned and grown).
+    spread : ndarray, shape (F - 1,)
+        How far (radians; log-scale alike) that change can be trusted: ``sqrt(residual / G)``,
+        ``G`` the smaller frame's rotational energy, the residual at least :data:`FLOOR`, the
+        spread at least ``follow / 2``.
+    cut : bool ndarray, shape (F - 1,)
+    """
+
+    scale: np.ndarray
+    spread: np.ndarray
+    cut: np.ndarray
+
+
+def rotational_energy(desc: np.ndarray) -> np.ndarray:
+    """How much a small turn changes an outline, not counting what a start shift undoes: per unit
+    turn squared, relative to its energy, ``sum_w |a_w|^2 (1 - w)^2 / sum_w |a_w|^2`` over
+    ``w != 0`` (a circle drawn once round, all in ``w = 1``, has none).
+
+    Parameters
+    ----------
+    desc : complex ndarray, shape (F, N)
+
+    Returns
+    -------
+    ndarray, shape (F,)
+    """
+    from .fourier import frequencies
+
+    a = np.abs(np.asarray(desc)) ** 2
+    a[:, 0] = 0
+    w = frequencies(a.shape[-1])
+    total = a.sum(axis=1)
+    return (a * (1.0 - w) ** 2).sum(axis=1) / np.where(total > 0, total, 1.0)
+
+
+def neighbours(desc: np.ndarray, opts: "TrackOptions") -> Neighbours:
+    """The neighbours' registration of one outline per frame, desc (F, N)."""
+    from .similarity import neighbour_similarity
+
+    scale, residual = neighbour_similarity(desc)
+    g = rotational_energy(desc)
+    g = np.minimum(g[1:], g[:-1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # the residual no less than the floor: where both are rounding (a circle), nothing is seen
+        spread = np.sqrt(np.maximum(residual, FLOOR) / g)
+    spread = np.maximum(np.where(np.isfinite(spread), spread, np.inf), opts.follow / 2)
+    return Neighbours(scale, spread, ~(residual <= opts.cut) | ~np.isfinite(scale))
+
+
+def unary_costs(error: np.ndarray, scale: np.ndarray, opts: TrackOptions, key_turn: np.ndarray | None = None) -> np.ndarray:
     """Cost of each hypothesis alone, shape (F, H); ``inf`` where the fit failed.
 
     Parameters
@@ -71,18 +154,28 @@ def unary_costs(error: np.ndarray, scale: np.ndarray, opts: TrackOptions) -> np.
         Relative squared error of each hypothesis' fit.
     scale : complex ndarray, shape (F, H)
         Its complex scale (rotation ``arg``).
+    key_turn : ndarray, shape (F,), optional
+        The rotation of the key each frame equals (NaN: none): readings more than :data:`RIVAL`
+        from it cost ``opts.key`` more.
     """
-    cost = np.log(np.maximum(error, 0.0) + FLOOR) + opts.upright * (1.0 - np.cos(np.angle(scale))) / 2
+    turn = np.angle(scale)
+    cost = np.log(np.maximum(error, 0.0) + FLOOR) + opts.upright * (1.0 - np.cos(turn)) / 2
+    if key_turn is not None:
+        off = np.abs(np.angle(np.exp(1j * (turn - key_turn[:, None]))))
+        cost = cost + np.where(off > RIVAL, opts.key, 0.0)  # NaN compares False: no price
     return np.where(np.isfinite(cost), cost, np.inf)
 
 
-def transition_costs(scale: np.ndarray, weights: np.ndarray, opts: TrackOptions) -> np.ndarray:
+def transition_costs(scale: np.ndarray, weights: np.ndarray, opts: TrackOptions,
+                     near: Neighbours | None = None) -> np.ndarray:
     """Cost of going from hypothesis ``i`` of frame ``f`` to ``j`` of frame ``f + 1``.
 
     Parameters
     ----------
     scale : complex ndarray, shape (F, H)
     weights : ndarray, shape (F, H, K)
+    near : Neighbours, optional
+        The frames' own registration onto each other; without it every pair counts as a cut.
 
     Returns
     -------
@@ -94,8 +187,17 @@ def transition_costs(scale: np.ndarray, weights: np.ndarray, opts: TrackOptions)
         grow = np.log(np.abs(ratio)) / opts.scale
     dw = np.linalg.norm(weights[1:, None, :, :] - weights[:-1, :, None, :], axis=-1) / opts.weights
     quad = 0.5 * (turn**2 + grow**2 + dw**2)
-    quad = np.where(np.isfinite(quad), quad, opts.cap)
-    return opts.smoothness * np.minimum(quad, opts.cap)
+    quad = np.minimum(np.where(np.isfinite(quad), quad, opts.cap), opts.cap)
+    if near is not None and near.scale.size:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = ratio / near.scale[:, None, None]
+            spread = near.spread[:, None, None]
+            off = np.maximum(np.abs(np.angle(rel)) - opts.follow, 0.0) / spread
+            off_scale = np.maximum(np.abs(np.log(np.abs(rel))) - opts.follow, 0.0) / spread
+            follow = 0.5 * (off**2 + off_scale**2)
+        follow = np.where(np.isfinite(follow), follow, np.inf)
+        quad = np.where(near.cut[:, None, None], quad, follow)
+    return opts.smoothness * quad
 
 
 def viterbi(unary: np.ndarray, transition: np.ndarray) -> np.ndarray:
@@ -150,15 +252,59 @@ def viterbi(unary: np.ndarray, transition: np.ndarray) -> np.ndarray:
     return path
 
 
-def choose(error: np.ndarray, scale: np.ndarray, weights: np.ndarray, opts: TrackOptions | None) -> np.ndarray:
+def margins(unary: np.ndarray, transition: np.ndarray, path: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """How far each frame's chosen reading is ahead of its best rival: the least cost of a whole
+    path through a hypothesis turned more than :data:`RIVAL` from the chosen one at that frame,
+    less the chosen path's cost (min-marginals, forward and backward). ``inf`` where no rival
+    reading was fitted; in the units of the costs (``log`` of an error ratio).
+
+    Shapes as in :func:`viterbi`; ``path`` (F,), ``scale`` (F, H). Returns (F,).
+    """
+    f, h = unary.shape
+    if f == 0:
+        return np.zeros(0)
+    fwd = np.empty((f, h))
+    bwd = np.zeros((f, h))
+    fwd[0] = unary[0]
+    with np.errstate(invalid="ignore"):
+        for i in range(1, f):
+            fwd[i] = np.min(fwd[i - 1][:, None] + transition[i - 1], axis=0) + unary[i]
+        for i in range(f - 2, -1, -1):
+            bwd[i] = np.min(transition[i] + (unary[i + 1] + bwd[i + 1])[None, :], axis=1)
+    total = fwd + bwd
+    rows = np.arange(f)
+    chosen = total[rows, path]
+    turn = np.angle(scale / scale[rows, path][:, None])
+    rival = np.abs(turn) > RIVAL
+    best_rival = np.min(np.where(rival & np.isfinite(total), total, np.inf), axis=1)
+    with np.errstate(invalid="ignore"):
+        out = best_rival - chosen
+    return np.where(np.isfinite(out), out, np.inf)
+
+
+def choose(error: np.ndarray, scale: np.ndarray, weights: np.ndarray, opts: TrackOptions | None,
+           near: Neighbours | None = None, key_turn: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Each frame's hypothesis: along the sequence with ``opts`` (``smoothness`` 0: each frame
     on its own, ties broken toward the keys' orientation), else (``None``) the best fit of each.
 
-    Shapes as in :func:`transition_costs`, ``error`` (F, H). Returns indices, shape (F,).
+    Shapes as in :func:`transition_costs`, ``error`` (F, H); ``near`` and ``key_turn`` as there
+    and in :func:`unary_costs`.
+
+    Returns
+    -------
+    pick : ndarray of int, shape (F,)
+    margin : ndarray, shape (F,)
+        See :func:`margins` (each frame alone where the frames are not tracked).
     """
     if opts is None:
-        return np.argmin(np.where(np.isfinite(error), error, np.inf), axis=1)
-    unary = unary_costs(error, scale, opts)
+        pick = np.argmin(np.where(np.isfinite(error), error, np.inf), axis=1)
+        unary = unary_costs(error, scale, TrackOptions(upright=0.0, key=0.0))
+        return pick, margins(unary, np.zeros((max(error.shape[0] - 1, 0),) + error.shape[1:] * 2), pick, scale)
+    unary = unary_costs(error, scale, opts, key_turn)
     if opts.smoothness <= 0 or error.shape[0] < 2:  # independent poses: the upright pull still breaks ties
-        return np.argmin(unary, axis=1)
-    return viterbi(unary, transition_costs(scale, weights, opts))
+        pick = np.argmin(unary, axis=1)
+        trans = np.zeros((max(error.shape[0] - 1, 0), error.shape[1], error.shape[1]))
+    else:
+        trans = transition_costs(scale, weights, opts, near)
+        pick = viterbi(unary, trans)
+    return pick, margins(unary, trans, pick, scale)

@@ -28,7 +28,7 @@ from .bands import (_shared_design, _solve_bands, _systems, band_index, band_map
 from .fourier import best_shift, shift, shift_by, shift_phasors, truncate
 from .options import WeightOptions, bound
 from .similarity import SimilarityFit, local_similarity, turned_similarity
-from .track import choose, unary_costs
+from .track import TrackOptions, choose, neighbours, unary_costs
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,12 @@ class Fit:
         targets).
     error : ndarray, shape (F,)
         Relative squared descriptor error of the fitted source model, ``||V - model||^2/||V||^2``.
+    part_shift : ndarray, shape (F, P), optional
+        Start shift of each source part (joint form).
+    margin : ndarray, shape (F,)
+        How far the chosen reading (rotation basin) is ahead of its best rival, along the
+        sequence (:func:`svgretarget.core.track.margins`): ``log`` of an error ratio; ``inf``
+        where no rival was fitted.
     """
 
     weights: np.ndarray
@@ -57,14 +63,16 @@ class Fit:
     translation: np.ndarray
     shift: np.ndarray
     error: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    part_shift: np.ndarray | None = None  # (F, P) start shift of each source part (joint form)
+    part_shift: np.ndarray | None = None
+    margin: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def take(self, rows: slice) -> "Fit":
         """The fit of some frames (rows)."""
         return dataclasses.replace(self, weights=self.weights[rows], scale=self.scale[rows],
                                    translation=self.translation[rows], shift=self.shift[rows],
                                    error=self.error[rows] if self.error.size else self.error,
-                                   part_shift=None if self.part_shift is None else self.part_shift[rows])
+                                   part_shift=None if self.part_shift is None else self.part_shift[rows],
+                                   margin=self.margin[rows] if self.margin.size else self.margin)
 
 
 def _rel_error(v, model):
@@ -93,6 +101,33 @@ def _rigid_parts(v, b, s, m, rounds: int = 3):
         num = np.sum(np.conj(shift(b, m)) * v, axis=(-1, -2))
         s = num / np.where(energy > 0, energy, 1.0)
     return s, m
+
+
+#: A frame whose relative squared error against a key, under the best similarity, is below this
+#: equals that key: its reading is that key, one-hot (0.3% of its size, root mean square).
+KEY_MATCH = 1e-5
+
+
+def key_turns(similarity: SimilarityFit, match: float = KEY_MATCH) -> tuple[np.ndarray, np.ndarray]:
+    """The key each frame equals up to a similarity, and that similarity's rotation.
+
+    Where several keys (or start points) fit exactly, e.g. two keys that a quarter turn maps
+    onto each other, the least turned reading is taken: ties go to the keys' own orientation.
+
+    Returns
+    -------
+    key : ndarray of int, shape (F,)
+        -1 where the frame equals no key.
+    turn : ndarray, shape (F,)
+        Radians; NaN where the frame equals no key.
+    """
+    turn = np.angle(similarity.scale)
+    exact = similarity.residual < match
+    col = np.argmin(np.where(exact, np.abs(turn), np.inf), axis=1)
+    rows = np.arange(col.size)
+    hit = exact[rows, col]
+    key = np.where(hit, col // max(similarity.candidates, 1), -1)
+    return key, np.where(hit, turn[rows, col], np.nan)
 
 
 def distinct_starts(order: np.ndarray, scale: np.ndarray, count: int, apart: float = np.radians(20.0)) -> np.ndarray:
@@ -203,6 +238,9 @@ def fit_weights(
         f = v.shape[0]
     rows = np.arange(f)
 
+    # frames equal to a key (up to a similarity): their reading is that key
+    match_key, match_turn = key_turns(similarity) if similarity is not None and start is None else (None, None)
+    margin = None
     if method == "nearest" or not opts.joint:
         similarity = similarity.best_per_key()
         v1, k1 = v[:, 0], s_keys[:, 0]
@@ -210,7 +248,8 @@ def fit_weights(
         vc[:, 0] = 0
         kc = k1.copy()
         kc[:, 0] = 0
-        best = np.argmin(similarity.residual, axis=1)
+        # the best fit; among fits alike (two keys a quarter turn apart), the least turned
+        best = np.argmin(unary_costs(similarity.residual, similarity.scale, TrackOptions(key=0.0)), axis=1)
         common = np.repeat(similarity.shift[rows, best][:, None], k, 1)
     if method == "nearest":
         w = np.zeros((f, 1, k))
@@ -246,9 +285,11 @@ def fit_weights(
                             dataclasses.replace(opts, method="single", iterations=min(opts.iterations, 3),
                                                 band_edges=None))
         if core is not None:  # the basins are chosen along the whole window; only the core goes on
-            rigid, v, core = rigid.take(core), v[core], None
+            rigid, v = rigid.take(core), v[core]
+            match_key, match_turn, core = match_key[core], match_turn[core], None
             f = v.shape[0]
             rows = np.arange(f)
+        margin = rigid.margin
         similarity = SimilarityFit(rigid.scale, rigid.translation, rigid.part_shift[:, :1].repeat(k, 1) / ratio,
                                    np.zeros((f, k)))
         start_part_shift = rigid.part_shift / ratio
@@ -272,7 +313,8 @@ def fit_weights(
     n_starts = similarity.scale.shape[1]
     starts = min(n_starts, opts.starts) if opts.starts else n_starts
     # the best-fitting starts first; among equal fits (a round outline) the least turned
-    rank = similarity.residual if opts.track is None else unary_costs(similarity.residual, similarity.scale, opts.track)
+    rank = similarity.residual if opts.track is None else unary_costs(similarity.residual, similarity.scale, opts.track,
+                                                                      match_turn)
     order = distinct_starts(np.argsort(rank, axis=1, kind="stable"), similarity.scale, starts)  # (F, S)
     s = similarity.scale[rows[:, None], order].ravel()
     m = np.repeat(similarity.shift[rows[:, None], order].ravel()[:, None], parts, 1)
@@ -314,22 +356,24 @@ def fit_weights(
             m = m0[:, None]
         else:
             s, m = _rigid_parts(vrr, b, s, m)
-    b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
-    model = s[:, None, None] * shift_by(b, e)  # the last round's m
-    d = vrr - model
-    den = np.sum(np.abs(vrr) ** 2, axis=(-1, -2))  # slot 0 holds the relative means: shape too
-    err = (np.sum(np.abs(d) ** 2, axis=(-1, -2)) / np.where(den > 0, den, 1.0)).reshape(f, starts)
-    mean_b = blend(s_keys[..., 0], w, np.zeros(parts, dtype=int)).mean(axis=1)
-    t = np.repeat(v[..., 0].mean(axis=1), starts) - s * mean_b
+    err, t = _model_error(v, vrr, s_keys, kflat, flat_idx, w, s, e)
+    err = err.reshape(f, starts)
     # one start per frame: along the sequence (Viterbi, see core.track), or each frame's best
-    pick = choose(err, s.reshape(f, starts), w[:, 0].reshape(f, starts, k), opts.track)
-    err = err[rows, pick]
-    pick = pick + starts * rows
-    w, s, m, t = w[pick], s[pick], m[pick], t[pick]
-    if starts > 1 and opts.track is not None and opts.track.smoothness > 0 and f > 1:
-        w, s, m, t, err = _bridge_jumps(v, s_keys, opts, (w, s, m, t, err))
+    tracked = opts.track is not None and opts.track.smoothness > 0 and f > 1
+    near = neighbours(v[:, 0], opts.track) if tracked else None
+    hyps = (err, s.reshape(f, starts), w.reshape((f, starts) + w.shape[1:]), m.reshape((f, starts) + m.shape[1:]),
+            t.reshape(f, starts))
+    if starts > 1 and tracked:
+        hyps = _complete_runs(v, s_keys, opts, hyps, near, match_turn)
+    err, s, w, m, t = hyps
+    pick, chosen_margin = choose(err, s, w[:, :, 0], opts.track, near, match_turn)
+    if margin is None:
+        margin = chosen_margin
+    err, s, w, m, t = (x[rows, pick] for x in hyps)
+    if match_key is not None:
+        w, t, err = _one_hot_matches(v, s_keys, kflat, flat_idx, (w, s, m, t, err), match_key, match_turn)
     if core is not None:
-        w, s, m, t, err = (x[core] for x in (w, s, m, t, err))
+        w, s, m, t, err, margin = (x[core] for x in (w, s, m, t, err, margin))
     return Fit(
         w,
         out_edges,
@@ -338,77 +382,68 @@ def fit_weights(
         np.repeat(m[:, :1], k, 1),
         err,
         m,
+        margin,
     )
 
 
-#: A turn between neighbouring frames' chosen hypotheses past which the frames around it also
-#: try the other side's rotation (radians); and the longest run of frames between two such turns
-#: that is tried as a whole (a short excursion into another basin, not a real change of motion).
-JUMP = np.radians(30.0)
-RUN = 12
-#: A chunk whose path turns that much between more than this share of neighbours is not moving
-#: smoothly: its frames are independent poses, and bridging would only cost time.
-MOSTLY = 0.25
+def _model_error(v, vr, s_keys, kflat, flat_idx, w, s, e):
+    """Relative squared error and translation of the fits ``w`` (R, B, K), ``s`` (R,) at start
+    phasors ``e`` (R, P, N) against the frames ``vr`` (R, P, N, relative part means in slot 0);
+    ``v`` (F, P, N) the frames themselves, ``R`` a multiple of ``F`` (starts, frame-major)."""
+    parts, n = vr.shape[1:]
+    b = blend(kflat, w, flat_idx).reshape(-1, parts, n)
+    d = vr - s[:, None, None] * shift_by(b, e)
+    den = np.sum(np.abs(vr) ** 2, axis=(-1, -2))  # slot 0 holds the relative means: shape too
+    err = np.sum(np.abs(d) ** 2, axis=(-1, -2)) / np.where(den > 0, den, 1.0)
+    mean_b = blend(s_keys[..., 0], w, np.zeros(parts, dtype=int)).mean(axis=1)
+    t = np.repeat(v[..., 0].mean(axis=1), vr.shape[0] // v.shape[0]) - s * mean_b
+    return err, t
 
 
-def _bridging_rotations(theta: np.ndarray, jump: np.ndarray) -> np.ndarray:
-    """The rotation each frame should also try (NaN: none), from the chosen rotations ``theta``
-    (F,) and the turns ``jump`` (F - 1,) between neighbours: a run of at most :data:`RUN` frames
-    between turns tries the rotations its two sides suggest (interpolated between them, or the
-    one side's where it starts or ends the chunk); a longer run, at each end its neighbour's."""
-    f = theta.size
-    want = np.full(f, np.nan)
-    ends = [-1, *np.nonzero(jump)[0].tolist(), f - 1]
-    for a, b in zip(np.array(ends[:-1]) + 1, ends[1:]):  # the run a..b, turns before a and after b
-        left = theta[a - 1] if a > 0 else None
-        right = theta[b + 1] if b < f - 1 else None
-        if b - a + 1 > RUN:
-            if left is not None:
-                want[a] = left
-            if right is not None:
-                want[b] = right
-        elif left is not None and right is not None:
-            u = (np.arange(a, b + 1) - (a - 1)) / (b + 2 - a)
-            want[a:b + 1] = left + u * np.angle(np.exp(1j * (right - left)))
-        elif left is not None or right is not None:
-            want[a:b + 1] = left if left is not None else right
-    return want
+def _one_hot_matches(v, s_keys, kflat, flat_idx, chosen, key, turn):
+    """A frame that equals a key (up to a similarity) and was read in that key's basin is that
+    key: one-hot weights in every band, whatever the other keys look like."""
+    from .track import RIVAL
 
-
-def _bridge_jumps(v, s_keys, opts: WeightOptions, chosen):
-    """Where the chosen path turns by more than :data:`JUMP` between two frames, the frames around
-    the turn also start from the rotation their neighbours suggest (every key, start point fitted
-    so turned; see :func:`_bridging_rotations`), and the path is chosen again with those fits as
-    one more hypothesis.
-
-    A near-symmetric body has as many rotation basins as symmetries; a frame's own best peaks can
-    leave the right one out, and then no path can keep to it. The neighbours' rotation is the
-    start the sequence itself suggests. ``chosen``: the per-frame arrays (w, s, m, t, err).
-    """
     w, s, m, t, err = chosen
-    f = v.shape[0]
-    jump = np.abs(np.angle(s[1:] / s[:-1])) > JUMP
-    if not jump.any() or jump.mean() > MOSTLY:
-        return chosen  # no turn to bridge, or not a smooth sequence (independent poses, a fast spin)
-    want = _bridging_rotations(np.angle(s), jump)
-    sub = np.nonzero(~np.isnan(want))[0]
-    if sub.size == 0:
-        return chosen
-    turned = turned_similarity(v[sub, 0], s_keys[:, 0], want[sub])
-    extra = fit_weights(v[sub], s_keys, turned, dataclasses.replace(opts, track=None, starts=None))
-    # the hypotheses again: the one chosen, and the bridging one where there is one
-    e2 = np.stack([err, np.full(f, np.inf)], 1)
-    e2[sub, 1] = extra.error
-    s2 = np.stack([s, s], 1)
-    s2[sub, 1] = extra.scale[:, 0]
-    w2 = np.stack([w[:, 0], w[:, 0]], 1)
-    w2[sub, 1] = extra.weights[:, 0]
-    pick = choose(e2, s2, w2, opts.track)
-    take = sub[pick[sub] == 1]
-    if take.size == 0:
-        return chosen
-    w, s, m, t, err = (x.copy() for x in chosen)
-    pos = np.searchsorted(sub, take)
-    w[take], s[take], m[take] = extra.weights[pos], extra.scale[pos, 0], extra.part_shift[pos]
-    t[take], err[take] = extra.translation[pos, 0], extra.error[pos]
-    return w, s, m, t, err
+    near = np.abs(np.angle(s * np.exp(-1j * np.nan_to_num(turn)))) <= RIVAL
+    hit = np.nonzero((key >= 0) & near)[0]
+    if hit.size == 0:
+        return w, t, err
+    w, t, err = w.copy(), t.copy(), err.copy()
+    w[hit] = 0.0
+    w[hit, :, key[hit]] = 1.0
+    vr = v[hit].copy()
+    vr[..., 0] -= v[hit, :, 0].mean(axis=1, keepdims=True)
+    err[hit], t[hit] = _model_error(v[hit], vr, s_keys, kflat, flat_idx, w[hit], s[hit],
+                                    shift_phasors(m[hit], v.shape[-1]))
+    return w, t, err
+
+
+def _complete_runs(v, s_keys, opts: WeightOptions, hyps, near, key_turn):
+    """Every frame's hypotheses, with a fit in each reading its run suggests that it lacks
+    (:func:`svgretarget.core.runs.missing_readings`): each key and start point turned to that
+    reading, the best of them kept. ``hyps``: (err, s, w, m, t), shapes (F, H, ...); returned
+    the same with more columns (``err`` inf where a frame has fewer)."""
+    from .runs import missing_readings
+
+    err, s, w, m, t = hyps
+    f, h = err.shape
+    want_f, want_rot = missing_readings(np.angle(s), unary_costs(err, s, opts.track, key_turn), near)
+    if want_f.size == 0:
+        return hyps
+    turned = turned_similarity(v[want_f, 0], s_keys[:, 0], want_rot)
+    extra = fit_weights(v[want_f], s_keys, turned, dataclasses.replace(opts, track=None, starts=None))
+    order = np.argsort(want_f, kind="stable")
+    want_f = want_f[order]
+    slot = h + np.arange(want_f.size) - np.searchsorted(want_f, want_f)  # the n-th extra of its frame
+    h2 = int(slot.max()) + 1
+
+    def grow(a, fill, new):
+        out = np.full((f, h2) + a.shape[2:], fill, dtype=a.dtype)
+        out[:, :h] = a
+        out[want_f, slot] = new[order]
+        return out
+
+    return (grow(err, np.inf, extra.error), grow(s, 1.0 + 0j, extra.scale[:, 0]), grow(w, 0.0, extra.weights),
+            grow(m, 0.0, extra.part_shift), grow(t, 0j, extra.translation[:, 0]))

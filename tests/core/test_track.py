@@ -64,8 +64,8 @@ def test_transition_costs_are_capped_and_see_rotation_not_start():
     assert t[0, 0, 1] == opts.cap and t[0, 1, 0] == opts.cap  # half a turn: the most a step costs
     # smoothness 0: every frame on its own
     err = np.array([[0.2, 0.1], [0.2, 0.1]])
-    assert choose(err, s, w, TrackOptions(smoothness=0)).tolist() == [1, 1]
-    assert choose(err, s, w, None).tolist() == [1, 1]
+    assert choose(err, s, w, TrackOptions(smoothness=0))[0].tolist() == [1, 1]
+    assert choose(err, s, w, None)[0].tolist() == [1, 1]
 
 
 def five_limbed_sequence(frames=40, seed=2, spread=20.0):
@@ -167,15 +167,18 @@ def test_a_basin_missing_from_a_frames_starts_is_bridged_from_its_neighbours(see
     assert off.max() < 30 * DEG, np.degrees(off).round(0)
 
 
-def test_bridging_rotations_fill_short_runs_and_touch_long_ones():
-    from svgretarget.core.weights import RUN, _bridging_rotations
+def test_missing_readings_carry_each_runs_basins_to_every_frame():
+    from svgretarget.core.runs import missing_readings
+    from svgretarget.core.track import Neighbours
 
-    theta = np.zeros(40)
-    theta[20:24] = 1.2  # a short excursion: tried as a whole, between its two sides
-    theta[24:] = 0.4  # then a real change, longer than RUN: only the frame at the turn tries
-    jump = np.abs(np.diff(theta)) > 0.5
-    assert 20 > RUN and 16 > RUN
-    want = _bridging_rotations(theta, jump)
-    assert np.isnan(want[:19]).all() and want[19] == pytest.approx(1.2)
-    assert np.allclose(want[20:24], 0.4 * np.arange(1, 5) / 5)  # from 0 (before) to 0.4 (after)
-    assert want[24] == pytest.approx(1.2) and np.isnan(want[25:]).all()
+    # 6 frames turning 5 degrees a frame, a cut after the fourth; two readings 72 degrees apart
+    step = np.exp(1j * np.radians(5.0))
+    near = Neighbours(np.full(5, step), np.full(5, 0.1), np.array([False, False, False, True, False]))
+    theta = np.radians(5.0 * np.arange(6))
+    turn = np.stack([theta, theta + np.radians(72)], 1)
+    unary = np.zeros((6, 2))
+    unary[1, 1] = np.inf  # frame 2 lacks the turned reading
+    unary[4:, 1] = np.inf  # the second run never shows it: nothing to carry there
+    frames, rot = missing_readings(turn, unary, near)
+    assert frames.tolist() == [1]
+    assert np.degrees(rot[0]) == pytest.approx(77.0)
