@@ -39,13 +39,20 @@ class SimilarityFit:
         return SimilarityFit(self.scale[rows], self.translation[rows], self.shift[rows], self.residual[rows],
                              self.candidates)
 
-    def best_per_key(self) -> "SimilarityFit":
-        """The best candidate of each key, shapes (F, K)."""
+    def best_per_key(self, cost: np.ndarray | None = None) -> "SimilarityFit":
+        """The best candidate of each key, shapes (F, K): the first (the best fit), or that of
+        least ``cost`` (F, K * candidates), ties to the first."""
         if self.candidates == 1:
             return self
         c = self.candidates
-        return SimilarityFit(self.scale[:, ::c], self.translation[:, ::c], self.shift[:, ::c],
-                             self.residual[:, ::c])
+        f, kc = self.scale.shape
+        if cost is None:
+            pick = np.zeros((f, kc // c), dtype=int)
+        else:
+            pick = np.argmin(cost.reshape(f, kc // c, c), axis=2)
+        col = np.arange(kc // c)[None, :] * c + pick
+        take = lambda a: np.take_along_axis(a, col, 1)  # noqa: E731
+        return SimilarityFit(take(self.scale), take(self.translation), take(self.shift), take(self.residual))
 
 
 def _energy(a: np.ndarray) -> np.ndarray:
@@ -238,14 +245,17 @@ def bbox_similarity(frames: np.ndarray, keys: np.ndarray, samples: int | None = 
     return SimilarityFit(scale, trans, m, residual)
 
 
-def neighbour_similarity(frames: np.ndarray, candidates: int = 3, tie: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+def neighbour_similarity(frames: np.ndarray, candidates: int = 3, prior: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
     """How each frame moved from the one before: the similarity that maps frame ``f`` onto frame
     ``f + 1``, over all start points, with no key involved.
 
-    Consecutive frames of an animation are nearly the same shape, so this registration has none
+    Consecutive frames of an animation are nearly the same shape, so this registration has little
     of the ambiguity of matching a frame to the keys (two keys that a quarter turn maps onto each
-    other, a body with five-fold symmetry). Rival peaks that fit alike (an ellipse turned half way
-    round) are decided toward the least turn: frames move little from one to the next.
+    other). Little, not none: a body with five equal limbs swinging on their own can match its
+    neighbour a little better turned by two fifths, and two near-circles, one a little wide and
+    one a little tall, match exactly turned a quarter. Frames move little from one to the next,
+    so the turn is chosen by ``residual + prior * (1 - cos(turn))``: a half turn must explain
+    ``2 * prior`` of the frame's energy more than no turn does.
 
     Parameters
     ----------
@@ -253,8 +263,8 @@ def neighbour_similarity(frames: np.ndarray, candidates: int = 3, tie: float = 0
         Descriptors of one outline per frame.
     candidates : int
         Rival start points scored per pair.
-    tie : float
-        Peaks whose residual is within ``(1 + tie)`` of the best (plus 1e-9) count as alike.
+    prior : float
+        The price of a turn, see above.
 
     Returns
     -------
@@ -276,9 +286,8 @@ def neighbour_similarity(frames: np.ndarray, candidates: int = 3, tie: float = 0
     v = np.asarray(frames, dtype=complex)
     if v.shape[0] < 2:
         return np.zeros(0, dtype=complex), np.zeros(0)
-    fit = fourier_similarity(v[1:], v[:-1][:, None, :], candidates, refine=3)
-    best = np.min(fit.residual, axis=1, keepdims=True)
-    alike = fit.residual <= best * (1 + tie) + 1e-9
-    pick = np.argmin(np.where(alike, np.abs(np.angle(fit.scale)), np.inf), axis=1)
+    # the unturned start point too: between two near-circles it is no peak of the score
+    fit = fourier_similarity(v[1:], v[:-1][:, None, :], candidates, refine=3, upright=True)
+    pick = np.argmin(fit.residual + prior * (1.0 - np.cos(np.angle(fit.scale))), axis=1)
     rows = np.arange(pick.size)
     return fit.scale[rows, pick], fit.residual[rows, pick]

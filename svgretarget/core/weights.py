@@ -242,7 +242,8 @@ def fit_weights(
     match_key, match_turn = key_turns(similarity) if similarity is not None and start is None else (None, None)
     margin = None
     if method == "nearest" or not opts.joint:
-        similarity = similarity.best_per_key()
+        # each key's best fit; among fits alike (a key turned half way round), the least turned
+        similarity = similarity.best_per_key(unary_costs(similarity.residual, similarity.scale, TrackOptions(key=0.0)))
         v1, k1 = v[:, 0], s_keys[:, 0]
         vc = v1.copy()
         vc[:, 0] = 0

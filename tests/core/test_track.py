@@ -182,3 +182,93 @@ def test_missing_readings_carry_each_runs_basins_to_every_frame():
     frames, rot = missing_readings(turn, unary, near)
     assert frames.tolist() == [1]
     assert np.degrees(rot[0]) == pytest.approx(77.0)
+
+
+def _ellipse(rx, ry, n=600, start=0.0):
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False) + start
+    return rx * np.cos(t) + 1j * ry * np.sin(t)
+
+
+def quarter_turn_keys(frames=20, seed=0):
+    """Two keys that a quarter turn maps onto each other (a wide and a tall ellipse), frames
+    blending them while turning by at most 10 degrees, frame 1 key 1 itself moved; every frame
+    reads exactly as "key 1 upright" and as "key 2 turned a quarter". Returns keys, frames and
+    each frame's rotation and weight of key 2."""
+    rng = np.random.default_rng(seed)
+    keys = [_ellipse(60, 30), _ellipse(30, 60)]
+    out, rot, mix = [], [], []
+    for i in range(frames):
+        a = 0.0 if i == 0 else 0.5 - 0.5 * np.cos(np.pi * i / (frames - 1))
+        theta = 0.0 if i == 0 else 10 * DEG * np.sin(2.5 * np.pi * i / frames + 0.3)
+        z = np.exp(1j * theta) * _ellipse(60 * (1 - a) + 30 * a, 30 * (1 - a) + 60 * a,
+                                          int(rng.integers(300, 900)), rng.uniform(0, 6))
+        out.append(z + complex(100 + 5 * i, 80 - 2 * i))
+        rot.append(theta)
+        mix.append(a)
+    return keys, out, np.array(rot), np.array(mix)
+
+
+@pytest.mark.parametrize("stage", ["multiscale", "single", "nearest"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_two_keys_a_quarter_turn_apart_read_in_the_keys_orientation(stage, seed):
+    keys, frames, rot, mix = quarter_turn_keys(seed=seed)
+    # a target with an eye near the top right: read turned a quarter, it would sit on the side
+    body = [_ellipse(64, 34) ** 1, _ellipse(34, 64)]
+    eye = [45 - 15j + 6 * np.exp(2j * np.pi * np.arange(64) / 64), 18 - 50j + 6 * np.exp(2j * np.pi * np.arange(64) / 64)]
+    tgt = [[b, e] for b, e in zip(body, eye)]
+    job = capture_retarget(keys, frames, tgt, stages=("sample", "register", "fourier", stage, "retarget"))
+    turn = np.angle(job.fit.scale[:, 0] * np.exp(-1j * rot))
+    assert np.all(np.abs(turn) < 5 * DEG), np.degrees(turn).round(1)
+    assert job.fit.weights[0].tolist() == [[1.0, 0.0]] * job.fit.weights.shape[1]
+    if stage != "nearest":
+        assert np.allclose(job.fit.weights[:, 0, 1], mix, atol=0.05)
+
+
+def limbed_body(keys=6, frames=60, seed=0, limbs=5, spread=18.0):
+    """A near-symmetric body with ``limbs`` limbs spread evenly, each swinging on its own
+    schedule, ``keys`` key poses of them, the body turning under 10 degrees a frame; the target
+    has one limb more, longer, as its head. Returns source keys, frames, target keys, truths and
+    true rotations."""
+    rng = np.random.default_rng(seed)
+    base = np.arange(limbs) * 360.0 / limbs
+    poses = [base + rng.uniform(-spread, spread, limbs) for _ in range(keys)]
+    phase = rng.uniform(0, 2 * np.pi, (limbs,))
+    rate = rng.uniform(0.5, 1.5, (limbs,))
+
+    def source(a):
+        return limbs_outline(a * DEG, [0.9] * limbs, width=0.22)
+
+    def target(a):
+        head = a.mean() + 180.0 / limbs
+        return limbs_outline(np.append(a, head) * DEG, [0.8] * limbs + [1.4], width=[0.2] * limbs + [0.4])
+
+    src = [source(p) for p in poses]
+    tgt = [[target(p)] for p in poses]
+    out, truths, rot = [], [], []
+    theta = 0.0
+    for i in range(frames):
+        # each limb's own weights: a smooth path through the key poses, limb by limb
+        u = 0.5 + 0.5 * np.sin(2 * np.pi * rate * i / frames * 2 + phase)  # (limbs,)
+        pos = u * (keys - 1)
+        lo = np.minimum(pos.astype(int), keys - 2)
+        f = pos - lo
+        ang = np.array([(1 - f[j]) * poses[lo[j]][j] + f[j] * poses[lo[j] + 1][j] for j in range(limbs)])
+        theta += 7 * DEG * np.sin(2 * np.pi * i / 37)
+        s = (1 + 0.1 * np.sin(i / 9)) * np.exp(1j * theta)
+        t = complex(2 * i, -i)
+        z = s * source(ang) + t
+        out.append(redraw(z, int(rng.integers(0, z.size)), bool(rng.integers(0, 2))))
+        truths.append([s * target(ang) + t])
+        rot.append(theta)
+    return src, out, tgt, truths, np.array(rot)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_five_limbed_body_does_not_jump_between_its_symmetries(seed):
+    src, frames, tgt, truths, rot = limbed_body(seed=seed)
+    job = capture_retarget(src, frames, tgt)
+    fitted = np.unwrap(np.angle(job.fit.scale[:, 0]))
+    steps = np.abs(np.diff(fitted))
+    assert steps.max() < 20 * DEG, np.degrees(steps).round(0)  # the source turns under 7 deg a frame
+    off = np.abs(np.angle(job.fit.scale[:, 0] * np.exp(-1j * rot)))
+    assert off.max() < 30 * DEG, np.degrees(off).round(0)
