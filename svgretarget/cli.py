@@ -88,6 +88,22 @@ def _run(spec, quiet: bool, force: bool = False, skip: bool = False, workers: in
     _report(job, quiet)
 
 
+def _check_lines(job) -> list[str]:
+    """One line per run of frames an artist should look at (silent when there are none)."""
+    from .core.track import frames_to_check
+
+    fit = getattr(job, "fit", None)
+    if fit is None or getattr(fit, "margin", None) is None or not fit.margin.size:
+        return []
+    numbers = list(job.frame_numbers) or list(range(1, fit.margin.size + 1))
+    out = []
+    for a, b, reason in frames_to_check(fit.margin, fit.error):
+        first, last = numbers[a - 1], numbers[b - 1]
+        span = f"frame {first}" if first == last else f"frames {first}-{last}"
+        out.append(f"check {span}: {reason}")
+    return out
+
+
 def _report(job, quiet: bool, summary: str | None = None) -> None:
     """Warn about skipped frames; say what was written (or ``summary``)."""
     for label, reason in job.skipped:
@@ -97,6 +113,8 @@ def _report(job, quiet: bool, summary: str | None = None) -> None:
     from .io.leftout import job_lines
 
     for text in job_lines(job):
+        typer.echo(text, err=True)
+    for text in _check_lines(job):
         typer.echo(text, err=True)
     skipped = f" ({len(job.skipped)} skipped)" if job.skipped else ""
     if summary is None:
@@ -348,7 +366,7 @@ def preview(
                             [drawing_parts(d) for d in job.target_keys.layers],
                             list(job.frame_labels), job.fit.error, spec.output.fps,
                             f"svgretarget preview: {os.path.basename(job_file)}",
-                            rotation=np.angle(job.fit.scale[:, 0]))
+                            rotation=np.angle(job.fit.scale[:, 0]), margin=job.fit.margin)
         atomic_write(path, text)
         manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
         if not quiet:

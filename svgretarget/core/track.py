@@ -308,3 +308,46 @@ def choose(error: np.ndarray, scale: np.ndarray, weights: np.ndarray, opts: Trac
         trans = transition_costs(scale, weights, opts, near)
         pick = viterbi(unary, trans)
     return pick, margins(unary, trans, pick, scale)
+
+
+#: A frame whose chosen reading is ahead of its best rival by less than this (``log`` of an error
+#: ratio over the whole path, see :func:`margins`) is worth an artist's look.
+CHECK = 0.5
+
+
+def frames_to_check(margin: np.ndarray, error: np.ndarray, check: float = CHECK,
+                    poor: float = 10.0) -> list[tuple[int, int, str]]:
+    """Runs of frames an artist should look at, numbered from 1: where two readings (rotation
+    basins) fit alike, and where the fit is far worse than the sequence's median.
+
+    Parameters
+    ----------
+    margin, error : ndarray, shape (F,)
+        As in :class:`~svgretarget.core.weights.Fit`.
+    check : float
+        Margins below this count as alike.
+    poor : float
+        Errors above ``poor`` times the median (and above 1e-3) count as poor fits.
+
+    Returns
+    -------
+    list of (first, last, reason)
+
+    Examples
+    --------
+    >>> frames_to_check(np.array([5.0, 0.1, 0.2, 5.0, np.inf]), np.zeros(5))
+    [(2, 3, 'two orientations fit alike')]
+    """
+    margin = np.asarray(margin, dtype=float)
+    error = np.asarray(error, dtype=float)
+    flags = []
+    if margin.size:
+        flags.append((margin < check, "two orientations fit alike"))
+    if error.size:
+        flags.append((error > max(poor * float(np.median(error)), 1e-3), "the fit is poor"))
+    out = []
+    for mask, reason in flags:
+        edges = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
+        for a, b in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
+            out.append((int(a) + 1, int(b), reason))
+    return sorted(out)

@@ -364,7 +364,9 @@ def fit_weights(
     near = neighbours(v[:, 0], opts.track) if tracked else None
     hyps = (err, s.reshape(f, starts), w.reshape((f, starts) + w.shape[1:]), m.reshape((f, starts) + m.shape[1:]),
             t.reshape(f, starts))
-    if starts > 1 and tracked:
+    if near is not None and _independent_poses(hyps[0], hyps[1], near, opts.track, match_turn):
+        near = None  # the old capped transitions: frames not moving smoothly still allowed to jump
+    if starts > 1 and near is not None:
         hyps = _complete_runs(v, s_keys, opts, hyps, near, match_turn)
     err, s, w, m, t = hyps
     pick, chosen_margin = choose(err, s, w[:, :, 0], opts.track, near, match_turn)
@@ -419,6 +421,32 @@ def _one_hot_matches(v, s_keys, kflat, flat_idx, chosen, key, turn):
     err[hit], t[hit] = _model_error(v[hit], vr, s_keys, kflat, flat_idx, w[hit], s[hit],
                                     shift_phasors(m[hit], v.shape[-1]))
     return w, t, err
+
+
+#: Frames whose own best readings turn, from one to the next, more than this away from what the
+#: neighbours' registration says, in more than :data:`MOSTLY` of the pairs, are independent poses
+#: (not an animation, whose frames move little): they are tracked without that evidence.
+JUMP = np.radians(30.0)
+MOSTLY = 0.25
+
+
+#: A frame's best reading is clear where every rival reading fits this much worse (``log``).
+CLEAR = np.log(10.0)
+
+
+def _independent_poses(err, s, near, track, key_turn) -> bool:
+    """Whether the frames' clear readings disagree with their neighbours' turns too often: see
+    :data:`JUMP` (a near-symmetric body's readings are seldom clear, and do not count)."""
+    from .track import RIVAL
+
+    unary = unary_costs(err, s, track, key_turn)
+    rows = np.arange(unary.shape[0])
+    best = np.argmin(unary, axis=1)
+    chosen = s[rows, best]
+    rival = np.abs(np.angle(s / chosen[:, None])) > RIVAL
+    clear = np.min(np.where(rival, unary, np.inf), axis=1) - unary[rows, best] > CLEAR
+    off = np.abs(np.angle(chosen[1:] / chosen[:-1] / near.scale)) > JUMP
+    return bool(np.mean(off & clear[1:] & clear[:-1]) > MOSTLY)
 
 
 def _complete_runs(v, s_keys, opts: WeightOptions, hyps, near, key_turn):

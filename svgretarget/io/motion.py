@@ -51,6 +51,8 @@ def _frame(m: Motion, i: int) -> dict:
         "translation": _per_key(fit.translation[i]),
         "weights": [[float(x) for x in band] for band in fit.weights[i]],
         "error": float(fit.error[i]) if fit.error.size else None,
+        # how far the chosen reading is ahead of its best rival (null: no rival was fitted)
+        "margin": float(fit.margin[i]) if fit.margin.size and np.isfinite(fit.margin[i]) else None,
     }
 
 
@@ -129,10 +131,11 @@ def load(path: str) -> Motion:
         trans = np.stack([_complex_rows(f["translation"], k, f"frames[{i}].translation")
                           for i, f in enumerate(frames)])
         err = np.array([f.get("error") or 0.0 for f in frames], dtype=float)
+        margin = np.array([np.inf if f.get("margin") is None else f["margin"] for f in frames], dtype=float)
         if not (np.all(np.isfinite(w)) and np.all(np.isfinite(scale)) and np.all(np.isfinite(trans))):
             raise ValueError("NaN or infinite numbers")
         page = doc.get("page") or {}
-        fit = Fit(w, edges, scale, trans, np.zeros(scale.shape), err)
+        fit = Fit(w, edges, scale, trans, np.zeros(scale.shape), err, margin=margin)
         return Motion(fit, keys, tuple(str(f["label"]) for f in frames),
                       tuple(int(f["number"]) for f in frames),
                       Page(page.get("width"), page.get("height"), page.get("viewBox")),

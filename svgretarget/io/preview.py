@@ -43,7 +43,8 @@ _JS = """
     });
     cur = i; slider.value = i;
     label.textContent = 'frame ' + i + ' / ' + count + ' (' + names[i-1] + ')';
-    [marker, document.getElementById('rot-marker')].forEach(function(m){
+    [marker, document.getElementById('rot-marker'), document.getElementById('conf-marker')].forEach(function(m){
+      if (!m) return;
       m.setAttribute('x1', i); m.setAttribute('x2', i); });
     document.body.setAttribute('data-frame', i);
   }
@@ -97,11 +98,12 @@ def _plot(values: np.ndarray, lo: float, hi: float, css_class: str, marker: str,
 
 def preview_html(page: Page, source_frames: list, output_frames: list, source_keys: list, target_keys: list,
                  labels: list[str], errors: np.ndarray, fps: float, title: str, precision: int = 2,
-                 rotation: np.ndarray | None = None) -> str:
+                 rotation: np.ndarray | None = None, margin: np.ndarray | None = None) -> str:
     """The preview page. Frames and keys are lists of :class:`OutPart` lists; ``errors`` and
     ``rotation`` (radians, the fitted similarity's) have one value per frame. A rotation that
     jumps where the source turns smoothly is the first thing to look for: the target then lies
-    on its side or stands on its head."""
+    on its side or stands on its head. ``margin`` (one per frame, as the motion's) is drawn
+    clipped to 0..5: near 0, two orientations fit alike."""
     count = len(output_frames)
     src = "".join(f'<g id="src-{i + 1}" display="none">{_paths(f, precision)}</g>' for i, f in enumerate(source_frames))
     out = "".join(f'<g id="out-{i + 1}" display="none">{_paths(f, precision)}</g>' for i, f in enumerate(output_frames))
@@ -113,6 +115,13 @@ def preview_html(page: Page, source_frames: list, output_frames: list, source_ke
     deg = np.degrees(np.unwrap(np.asarray(rotation if rotation is not None else np.zeros(count), dtype=float)))
     lo, hi = min(float(deg.min(initial=0.0)), -10.0), max(float(deg.max(initial=0.0)), 10.0)
     rot = _plot(deg, lo, hi, "rot", "rot-marker", zero=True)
+    conf = ""
+    if margin is not None and np.size(margin):
+        from ..core.track import CHECK
+
+        ahead = np.clip(np.nan_to_num(np.asarray(margin, dtype=float), posinf=5.0), 0.0, 5.0)
+        conf = (f'<div class="panel"><h2>confidence per frame: the chosen orientation ahead of its rival '
+                f'(0 to 5, check below {CHECK})</h2>{_plot(ahead, 0.0, 5.0, "conf", "conf-marker", zero=True)}</div>')
     js = _JS % {"count": count, "fps": json.dumps(float(fps)), "labels": json.dumps(list(labels))}
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
@@ -124,6 +133,7 @@ def preview_html(page: Page, source_frames: list, output_frames: list, source_ke
             '<span id="label"></span></div>'
             f'<div class="plots"><div class="panel"><h2>fit error per frame (relative RMS of the descriptors, '
             f'max {top:.3f} %)</h2>{plot}</div>'
-            f'<div class="panel"><h2>fitted rotation per frame ({lo:.0f} to {hi:.0f} deg, line at 0)</h2>{rot}</div></div>'
+            f'<div class="panel"><h2>fitted rotation per frame ({lo:.0f} to {hi:.0f} deg, line at 0)</h2>{rot}</div>'
+            f'{conf}</div>'
             f'<h2 style="font-size:14px">key poses (source above, target below)</h2><div class="row">{keys}</div>'
             f"<script>{js}</script></body></html>\n")

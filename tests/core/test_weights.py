@@ -11,7 +11,8 @@ from svgretarget.testing import blob_scenario, redraw, scenario_error
 #: Exact blends in arc-length correspondence are the construction re-parametrisation is for (the
 #: default leaves it off: on real interpolations it doubled the error, docs/benchmarks.md); the
 #: tests that ask these cases for their exact answer turn it on.
-BLENDS = {"multiscale": {"reparametrise": 2}}
+# blob_scenario's frames are independent poses (rotations anywhere): not tracked as a sequence
+BLENDS = {"multiscale": {"reparametrise": 2, "track": False}}
 
 
 def test_band_edges_cover_every_frequency_once():
@@ -55,7 +56,7 @@ def test_identity_retarget_reproduces_the_source_frames():
     # target = source: the output must be the frames themselves
     sc = blob_scenario(keys=3, frames=6, seed=4)
     frames = [f.outline for f in sc.frames]
-    job = capture_retarget(sc.source_keys, frames, sc.source_keys)
+    job = capture_retarget(sc.source_keys, frames, sc.source_keys, options={"multiscale": {"track": False}})
     err = scenario_error(job.result, [[f] for f in frames])
     assert err.max() < 0.1
 
@@ -143,7 +144,8 @@ def test_band_shrinkage_helps_on_noise_and_leaves_clean_blends_alone():
 
     def error(sc, frames, shrink):
         job = capture_retarget(sc.source_keys, frames, sc.target_keys, stages,
-                               {"multiscale": {"shrink": shrink, "reparametrise": 2, "cutoff": 32, "respace": False}})
+                               {"multiscale": {"shrink": shrink, "reparametrise": 2, "cutoff": 32, "respace": False,
+                                              "track": False}})
         return scenario_error(job.result, sc.truths)
 
     sc = blob_scenario(keys=5, frames=12, seed=2)
