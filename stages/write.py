@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from svgretarget import __version__
+from svgretarget import __version__, output_kinds
 from svgretarget.config import option
 from svgretarget.errors import InputError
 from svgretarget.io import manifest, motion
@@ -138,14 +138,9 @@ class Write:
     def begin(self, job: Job) -> _Pending:
         """Check the output names (before any frame is written) and open the row store."""
         out = job.spec.output
-        if out.frames and os.path.exists(out.frames) and not os.path.isdir(out.frames):
-            raise InputError(f"output.frames: {out.frames} exists and is not a folder")
-        for key in ("animation", "layered", "lottie", "motion", "video"):
-            path = getattr(out, key)
-            if path and os.path.isdir(path):
-                raise InputError(f"output.{key}: {path} is a folder, expected a file name")
-        if out.png and os.path.exists(out.png) and not os.path.isdir(out.png):
-            raise InputError(f"output.png: {out.png} exists and is not a folder")
+        problems = output_kinds.place_problems(out)
+        if problems:
+            raise InputError("; ".join(problems))
         if (out.video or out.png) and out.side_by_side and job.spec.source is None:
             raise InputError("output.side_by_side: needs the source frames, which a saved motion does not hold; "
                              "run the whole job (svgretarget run) for side-by-side renders")
@@ -209,47 +204,49 @@ class Write:
         prec = self.config.precision
         count = state.rows
         numbers, labels = frame_ids(job)
-        planned = [os.path.join(out.frames, f"frame-{num:04d}.svg") for num in numbers] if out.frames else []
-        planned += [getattr(out, k) for k in ("animation", "layered", "lottie", "motion", "video") if getattr(out, k)]
-        pngs = [os.path.join(out.png, f"frame-{num:04d}.png") for num in numbers] if out.png else []
-        planned += pngs
-        # refuse before writing anything, so a refused run changes nothing
-        manifest.check(planned, job.spec.force)
+        kinds = {k.name: k for k in output_kinds.kinds()}
+        planned = kinds["frames"].planned_paths(out, numbers)
+        pngs = kinds["png"].planned_paths(out, numbers)
+        # checked before the run too; again here, for a file made meanwhile: a refused run changes nothing
+        manifest.check(output_kinds.planned_paths(job, numbers), job.spec.force)
         digest = self.digest(job)
         meta = metadata(__version__, digest)
         done = _Written()
+        sealed = {k.name: k.sealed for k in kinds.values()}
         complete = False
         try:
             with tempfile.TemporaryDirectory(prefix="svgretarget-") as tmp, contextlib.ExitStack() as files:
                 renders = _Renders(job, pngs, tmp) if (out.video or out.png) else None
-                first, values, layers, keys = self._frames(state, job, planned, meta, tmp, files, done, renders)
+                first, values, layers, keys = self._frames(state, job, planned, meta, tmp, files, done, renders, sealed)
                 if renders and out.video:
                     renders.video.close()
-                    done.add(out.video, atomic_write(out.video, renders.video.chunks()))
+                    done.add(out.video, atomic_write(out.video, renders.video.chunks(), sealed["video"]))
                 if out.animation:
                     pieces = animation_pieces(job.page, first, count, out.fps, prec, self.config.interpolate, meta)
                     closing = [p.d for p in first] if self.config.interpolate else None
-                    done.add(out.animation, atomic_write(out.animation, _stream_pieces(pieces, values, closing)))
+                    done.add(out.animation, atomic_write(out.animation, _stream_pieces(pieces, values, closing),
+                                                         sealed["animation"]))
                 if out.layered:
                     head, tail = layered_shell(job.page, meta)
-                    done.add(out.layered, atomic_write(out.layered, _stream_pieces([head, 0, tail], [layers])))
+                    done.add(out.layered, atomic_write(out.layered, _stream_pieces([head, 0, tail], [layers]),
+                                                       sealed["layered"]))
                 if out.lottie:
                     pieces = lottie_pieces(job.page, first, count, out.fps, self.config.interpolate,
                                            f"svgretarget {__version__}", digest)
                     closing = closing_keyframes(first, count, prec) if self.config.interpolate else None
-                    done.add(out.lottie, atomic_write(out.lottie, keys.stream(pieces, closing)))
+                    done.add(out.lottie, atomic_write(out.lottie, keys.stream(pieces, closing), sealed["lottie"]))
             if out.motion:
-                done.add(out.motion, atomic_write(out.motion, motion.json_pieces(motion_of(job))))
+                done.add(out.motion, atomic_write(out.motion, motion.json_pieces(motion_of(job)), sealed["motion"]))
             complete = True
         finally:
             # what reached the disk is ours, even if the run stopped half way; our frames of an
             # earlier, longer run go only once this run's frames are all written
-            frames_dirs = {os.path.abspath(d) for d in (out.frames, out.png) if d}
+            frames_dirs = {os.path.abspath(d) for k, d in output_kinds.places(out) if k.folder}
             for folder, names in done.by_folder.items():
-                manifest.record(folder, names, "frame-" if complete and folder in frames_dirs else None)
+                manifest.record(folder, names, "frame-" if complete and folder in frames_dirs else None, digest)
         return dataclasses.replace(job, written=tuple(done.paths))
 
-    def _frames(self, state, job, planned, meta, tmp, files, done, renders=None):
+    def _frames(self, state, job, planned, meta, tmp, files, done, renders=None, sealed=None):
         """Write the frame files, batch by batch; the animation's values, the layered file's
         layers and the Lottie keyframes go to temporary files. Returns the first frame's parts
         and those files.
@@ -295,9 +292,9 @@ class Write:
                         text = template.fill(ds) if (out.frames or renders) else None
                         if renders:
                             for path, data in renders.frame(i, text):
-                                pending.append((path, pool.submit(atomic_write, path, data)))
+                                pending.append((path, pool.submit(atomic_write, path, data, sealed["png"])))
                         if out.frames:
-                            pending.append((planned[i], pool.submit(atomic_write, planned[i], text)))
+                            pending.append((planned[i], pool.submit(atomic_write, planned[i], text, sealed["frames"])))
                             # take in what is written (a failure stops the run here), and keep
                             # the queue short
                             while pending and (len(pending) > 32 or pending[0][1].done()):

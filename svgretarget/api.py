@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from .config import JobSpec, OutputSpec, SourceSpec, StageSpec, TargetSpec, build
-from .errors import ConfigError
+from .errors import ConfigError, InputError
 from .io.svgread import Document, Drawing, Page, Part
 from .pipeline import Job, StageRegistry, run_from
 
@@ -76,21 +76,20 @@ def capture(spec: JobSpec, out: str, progress=None, registry: StageRegistry | No
         folder's manifest (an existing file svgretarget did not write is refused unless
         ``spec.force``).
     """
+    from .config import check_job
     from .io import manifest, motion
-    from .io.svgout import atomic_write
+    from .outputs import motion_of, planning_registry
     from .pipeline import split_capture
 
-    from .outputs import motion_of, planning_registry
-
     path = os.path.abspath(out)
+    if os.path.isdir(path):
+        raise InputError(f"-o: {out} is a folder, expected a file name")
     registry = planning_registry(spec, registry)
     before, _ = split_capture(spec, registry)
-    manifest.check([path], spec.force)
+    check_job(spec, spec.force, outputs=[path])
     job = run_from(Job(spec=dataclasses.replace(spec, pipeline=before), progress=progress), registry,
                    keep=("fit", "frame_numbers", "frame_labels"))
-    text = motion.to_json(motion_of(job, registry))
-    atomic_write(path, text)
-    manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
+    manifest.write_file(path, motion.to_json(motion_of(job, registry)), spec.force)
     return job
 
 
@@ -101,7 +100,11 @@ def apply(motion_file: str, target_keys: str, output: OutputSpec, write_options:
     The target goes through the same load, sample, register, retarget and write stages as in a
     run (sampled like the capture), so the bytes are the same as the run's.
     """
-    return run_from(apply_job(motion_file, target_keys, output, write_options, force, progress, base_dir))
+    from .config import check_job
+
+    job = apply_job(motion_file, target_keys, output, write_options, force, progress, base_dir)
+    check_job(job, force)
+    return run_from(job)
 
 
 def apply_job(motion_file: str, target_keys: str, output: OutputSpec, write_options: dict | None = None,

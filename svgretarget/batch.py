@@ -25,7 +25,7 @@ import time
 import uuid
 from dataclasses import dataclass
 
-from .errors import ConfigError, SvgRetargetError
+from .errors import ConfigError, InputError, SvgRetargetError
 
 INSTALL_HINT = "svgretarget batch needs Dask distributed: pip install 'svgretarget[dask]'"
 
@@ -128,9 +128,10 @@ def collect(args: list[str], motions: str | None = None, targets: str | None = N
     elif motions is not None:
         ms = _expand(motions, "motion files", problems)
         ts = _expand(targets, "target files", problems)
+        m_names, t_names = folder_names(ms), folder_names(ts)
         for m in ms:
             for t in ts:
-                folder = os.path.join(out, _stem(m), _stem(t))
+                folder = os.path.join(out, m_names[m], t_names[t])
                 jobs.append(BatchJob(f"{m} -> {t}", motion=m, target=t, out=folder, animation=animation, fps=fps))
     if not jobs and not problems:
         problems.append("no jobs: give job files, globs or batch files, or --motions and --targets")
@@ -145,6 +146,39 @@ def _stem(path: str) -> str:
         if name.lower().endswith(suffix):
             return name[: -len(suffix)]
     return os.path.splitext(name)[0]
+
+
+def folder_names(paths: list[str]) -> dict[str, str]:
+    """A distinct output folder name for each file: its stem (``ghost`` for ``cast/ghost.svg``);
+    where stems repeat (``hop/motion.json``, ``walker/motion.json``), the stem after as many of
+    its parent folders as tell the files apart (``hop-motion``, ``walker-motion``); where even
+    that repeats, a numbered suffix."""
+    def tail(path: str, depth: int) -> str:
+        parts = os.path.normpath(os.path.abspath(path)).split(os.sep)[:-1]
+        parents = [p for p in parts if p][-depth:] if depth else []
+        return "-".join(parents + [_stem(path)])
+
+    names: dict[str, str] = {}
+    groups: dict[str, list[str]] = {}
+    for p in dict.fromkeys(paths):
+        groups.setdefault(_stem(p), []).append(p)
+    for stem, group in groups.items():
+        depth = 0
+        max_depth = max(len(os.path.normpath(os.path.abspath(p)).split(os.sep)) for p in group)
+        while len({tail(p, depth) for p in group}) < len(group) and depth < max_depth:
+            depth += 1
+        for p in group:
+            names[p] = tail(p, depth)
+    taken: dict[str, int] = {}
+    for p, name in names.items():  # names made of folders may still meet another file's stem
+        n = taken.get(name, 0)
+        taken[name] = n + 1
+        if n:
+            while f"{name}-{n + 1}" in taken:
+                n += 1
+            names[p] = f"{name}-{n + 1}"
+            taken[names[p]] = 1
+    return names
 
 
 # --- validating and running one job (on the client, and on a worker) --------------------------
@@ -170,16 +204,18 @@ def spec_of(job: BatchJob, force: bool = False):
     from .config import OutputSpec
 
     anim = os.path.join(job.out, "animation.svg") if job.animation else None
-    if not os.path.isfile(job.target):
-        raise ConfigError([f"target keys: no such file: {job.target}"], job.name)
     return apply_job(job.motion, job.target, OutputSpec(job.out, anim, None, None, job.fps), {}, force,
                      None, os.getcwd())
 
 
 def validate(jobs: list[BatchJob], force: bool = False) -> list:
     """Check every job before any runs and return their pipeline jobs (see :func:`spec_of`); a
-    :class:`ConfigError` lists every bad job's problems (each line starts with the job), and each
-    place two jobs would both write."""
+    :class:`ConfigError` lists every bad job's problems (each line starts with the job: its
+    config, inputs missing or unreadable, output places unfit for their kind), and each place two
+    jobs would both write (any kind of output, :data:`svgretarget.output_kinds.KINDS`)."""
+    from .config import input_problems
+    from .output_kinds import place_problems, places
+
     problems: list[str] = []
     owners: dict[str, tuple] = {}
     pjobs = []
@@ -190,11 +226,9 @@ def validate(jobs: list[BatchJob], force: bool = False) -> list:
             lines = getattr(exc, "problems", None) or [str(exc)]
             problems += [f"{job.name}: {line}" for line in lines]
             continue
-        spec = pjob.spec
-        out = spec.output
-        for place in (out.frames, out.animation, out.layered, out.motion):
-            if place is None:
-                continue
+        out = pjob.spec.output
+        problems += [f"{job.name}: {line}" for line in input_problems(pjob.spec) + place_problems(out)]
+        for place in dict.fromkeys(p for _, p in places(out)):
             other = owners.setdefault(os.path.abspath(place), (len(pjobs), job.name))
             if other[0] != len(pjobs):
                 problems.append(f"{job.name}: writes {place}, as {other[1]} does")
@@ -204,52 +238,31 @@ def validate(jobs: list[BatchJob], force: bool = False) -> list:
     return pjobs
 
 
-def planned_outputs(pjob) -> list[str]:
-    """Every file a job will write (frames, animation, layered file, motion), before it runs."""
-    spec = pjob.spec
-    out = spec.output
-    paths = []
-    if out.frames:
-        numbers = pjob.frame_numbers
-        if not numbers:
-            from .io.frames import open_frames
-
-            numbers = range(1, len(open_frames(spec.source.frames)) + 1)
-        paths += [os.path.join(out.frames, f"frame-{n:04d}.svg") for n in numbers]
-    return paths + [getattr(out, k) for k in ("animation", "layered", "motion") if getattr(out, k)]
-
-
 def outputs_complete(pjob) -> bool:
-    """Whether a job's outputs are all there, listed in their folders' manifests with the bytes
-    svgretarget wrote, and written by this job on these inputs (the digest in each file's
-    metadata, or the motion's, is the one the job would write now)."""
+    """Whether a job's outputs are all there (every kind of output it asks for,
+    :func:`svgretarget.output_kinds.planned_paths`), each listed in its folder's manifest with
+    the bytes svgretarget wrote, and by a run of this job on these inputs (the job digest the
+    manifest recorded with it is the one the job would write now)."""
     from .io import manifest
-    from .outputs import capture_digest_of, output_digest_of
+    from .output_kinds import planned_paths
+    from .outputs import output_digest_of
 
-    spec = pjob.spec
     try:
-        paths = planned_outputs(pjob)
+        paths = planned_paths(pjob)
     except SvgRetargetError:
         return False
-    if not all(os.path.isfile(p) for p in paths):
+    if not paths or not all(os.path.isfile(p) for p in paths):
         return False
+    digest = output_digest_of(pjob)
+    listed: dict[str, tuple] = {}
     for p in paths:
-        if os.path.basename(p) not in manifest.read(os.path.dirname(os.path.abspath(p))):
+        folder, name = os.path.split(os.path.abspath(p))
+        files, made = listed.setdefault(folder, (manifest.read(folder), manifest.jobs(folder)))
+        if name not in files or made.get(name) != digest:
             return False
-    if manifest.foreign(paths):  # changed since it was written
-        return False
-    job_mark = f'job="{output_digest_of(pjob)}"'.encode()
-    for p in paths:
-        with open(p, "rb") as fh:
-            data = fh.read()
-        if p == spec.output.motion:
-            try:
-                if json.loads(data).get("inputs") != (pjob.capture_digest or capture_digest_of(spec)):
-                    return False
-            except (ValueError, AttributeError):
+        with open(p, "rb") as fh:  # changed since it was written
+            if manifest.digest(fh.read()) != files[name]:
                 return False
-        elif job_mark not in data:
-            return False
     return True
 
 
@@ -264,12 +277,11 @@ def _inputs(pjob) -> list[str]:
 
 def _output_tops(pjob) -> list[str]:
     """For each output place of a job, its nearest folder that exists (where it will be made)."""
-    out = pjob.spec.output
+    from .output_kinds import places
+
     tops = []
-    for place in (out.frames, out.animation, out.layered, out.motion):
-        if place is None:
-            continue
-        top = os.path.abspath(place if place == out.frames else os.path.dirname(place))
+    for kind, place in places(pjob.spec.output):
+        top = os.path.abspath(place if kind.folder else os.path.dirname(place))
         while not os.path.exists(top) and os.path.dirname(top) != top:
             top = os.path.dirname(top)
         tops.append(top)
@@ -325,6 +337,7 @@ def run_one(job: BatchJob, force: bool = False, resume: bool = False) -> Result:
     raises: a failure is a ``failed`` result with the one-line error."""
     from threadpoolctl import threadpool_limits
 
+    from .config import check_job
     from .pipeline import run_from
 
     t0 = time.perf_counter()
@@ -339,6 +352,7 @@ def run_one(job: BatchJob, force: bool = False, resume: bool = False) -> Result:
         pjob = spec_of(job, force)
         if resume and outputs_complete(pjob):
             return Result(job.name, "skipped", time.perf_counter() - t0, **where)
+        check_job(pjob, force)  # before the work: what it would overwrite
         # one of several processes: a multi-threaded BLAS in each would fight over the cores
         with threadpool_limits(1):
             done = run_from(pjob)
@@ -460,14 +474,14 @@ def _unlink(path: str) -> None:
         pass
 
 
-def write_report(path: str, results: list[Result]) -> None:
+def write_report(path: str, results: list[Result], force: bool = False) -> None:
     """``report.json``: per job its status, seconds, frames written and error."""
-    from .io.svgout import atomic_write
+    from .io import manifest
 
     rows = [{"job": r.job, "status": r.status, "seconds": round(r.seconds, 3), "frames": r.frames,
              "error": r.error} for r in results]
     counts = {s: sum(r.status == s for r in results) for s in ("done", "skipped", "failed")}
     try:
-        atomic_write(path, json.dumps({"jobs": rows, **counts}, indent=1) + "\n")
-    except OSError as exc:
-        raise SvgRetargetError(f"--report {path}: cannot write: {exc.strerror}") from None
+        manifest.write_file(path, json.dumps({"jobs": rows, **counts}, indent=1) + "\n", force)
+    except InputError as exc:
+        raise SvgRetargetError(f"--report {exc}") from None

@@ -74,12 +74,15 @@ WORKERS = typer.Option(0, "--workers", "-j", min=0, help="Processes to spread th
                        "(same bytes out with any number).")
 
 
-def _run(spec, quiet: bool, force: bool = False, skip: bool = False, workers: int = 0) -> None:
+def _run(spec, quiet: bool, force: bool = False, skip: bool = False, workers: int = 0,
+         source: str | None = None) -> None:
     import dataclasses
 
+    from .config import check_job
     from .pipeline import run
 
     spec = dataclasses.replace(spec, force=force, skip_bad_frames=skip, workers=workers)
+    check_job(spec, force, source)
     bar = _Progress(quiet)
     try:
         job = run(spec, progress=bar)
@@ -124,7 +127,7 @@ def run_cmd(
     from .config import load_job
 
     try:
-        _run(load_job(job_file), quiet, force, skip_bad_frames, workers)
+        _run(load_job(job_file), quiet, force, skip_bad_frames, workers, job_file)
     except SvgRetargetError as exc:
         _fail(exc)
 
@@ -255,6 +258,10 @@ def batch(
     if scheduler and workers:
         raise typer.BadParameter("--workers sizes the local cluster; a running scheduler has its own workers")
     try:
+        if report:
+            from .io import manifest
+
+            manifest.check([report], force)
         todo = b.collect(jobs or [], motions, targets, out, animation, fps)
         bar = b.Progress(len(todo), quiet)
         try:
@@ -262,7 +269,7 @@ def batch(
         finally:
             bar.close()
         if report:
-            b.write_report(report, results)
+            b.write_report(report, results, force)
     except SvgRetargetError as exc:
         _fail(exc)
     failed = [r for r in results if r.status == "failed"]
@@ -294,6 +301,7 @@ def keys(
     if method not in ("greedy", "kmedoids"):
         raise typer.BadParameter("--method: greedy or kmedoids")
     try:
+        kp.check_output(out, force)  # before the search, which takes a while
         suggestion, source, page, skipped = kp.suggest(frames, k, method, samples, skip_bad=skip_bad_frames,
                                                         search_frames=search_frames)
         kp.write_key_poses(out, suggestion, source, page, force)
@@ -322,7 +330,6 @@ def preview(
 
     from .io import manifest
     from .io.preview import drawing_parts, preview_html
-    from .io.svgout import atomic_write
     from .pipeline import Job, StageRegistry, run_from
 
     try:
@@ -349,8 +356,7 @@ def preview(
                             list(job.frame_labels), job.fit.error, spec.output.fps,
                             f"svgretarget preview: {os.path.basename(job_file)}",
                             rotation=np.angle(job.fit.scale[:, 0]))
-        atomic_write(path, text)
-        manifest.record(os.path.dirname(path), {os.path.basename(path): text.encode()})
+        manifest.write_file(path, text, force, seal=True)
         if not quiet:
             typer.echo(f"wrote {out} ({len(outs)} frames)")
     except SvgRetargetError as exc:
@@ -361,29 +367,31 @@ def preview(
 def inspect(
     svg_file: str = typer.Argument(..., metavar="FILE", help="An SVG file (or .svgz)."),
     out: Optional[str] = typer.Option(None, "--out", "-o", help="Also write what was read as a plain SVG."),
+    force: bool = FORCE,
 ):
     """Show what is read of an SVG file: per layer or frame its parts and what was left out."""
+    from .io import manifest
     from .io.inspection import listing, plain_svg, read_for_inspection
 
     try:
+        if out:
+            manifest.check([out], force)
         doc = read_for_inspection(svg_file)
         typer.echo("\n".join(listing(doc)))
         if out:
-            with open(out, "w", encoding="utf-8") as fh:
-                fh.write(plain_svg(doc.page, list(doc.layers)))
+            manifest.write_file(out, plain_svg(doc.page, list(doc.layers)), force, seal=True)
     except SvgRetargetError as exc:
         _fail(exc)
-    except OSError as exc:
-        _fail(SvgRetargetError(f"{out}: cannot write: {exc.strerror}"))
 
 
 @app.command()
-def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml")):
+def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml"), force: bool = FORCE):
     """Check a job file without running it."""
-    from .config import load_job
+    from .config import check_job, load_job
 
     try:
         spec = load_job(job_file)
+        check_job(spec, force, job_file)
     except SvgRetargetError as exc:
         _fail(exc)
     typer.echo(f"{job_file}: ok ({len(spec.pipeline)} stages: {', '.join(s.use for s in spec.pipeline)})")
@@ -421,12 +429,13 @@ app.add_typer(inkscape_app, name="inkscape")
 def inkscape_install(
     dir: Optional[str] = typer.Option(None, "--dir", help="The extensions folder (default: "
                                       "$INKSCAPE_PROFILE_DIR/extensions, else `inkscape --user-data-directory`/extensions)."),
+    force: bool = FORCE,
 ):
     """Install the effect into Inkscape's user extensions folder; it will run this svgretarget."""
     from . import inkscape
 
     try:
-        written = inkscape.install(dir)
+        written = inkscape.install(dir, force=force)
     except SvgRetargetError as exc:
         _fail(exc)
     for path in written:
@@ -440,12 +449,13 @@ def inkscape_document(
     frames: str = typer.Argument(..., help="SVG with the source frames as layers."),
     target_keys: str = typer.Argument(..., help="SVG with the target in the same poses."),
     out: str = typer.Option(..., "--out", "-o", help="The document to write."),
+    force: bool = FORCE,
 ):
     """Put three keyframe files into one document for the effect: a top-level layer each."""
     from . import inkscape
 
     try:
-        inkscape.combine_files(source_keys, frames, target_keys, out)
+        inkscape.combine_files(source_keys, frames, target_keys, out, force)
     except SvgRetargetError as exc:
         _fail(exc)
     typer.echo(f"wrote {out}")
@@ -460,12 +470,13 @@ def inkscape_effect(
     J: int = typer.Option(0, "--J", min=0, help="At most J non-zero weights per band; 0: all keys."),
     samples: int = typer.Option(256, "--samples", min=8, help="Points per outline."),
     fps: float = typer.Option(12.0, "--fps", help="Frames per second."),
+    force: bool = FORCE,
 ):
     """What the effect runs on the open document (also usable on a saved one)."""
     from . import inkscape
 
     try:
-        inkscape.run_effect(document, out, method, J or None, samples, fps)
+        inkscape.run_effect(document, out, method, J or None, samples, fps, force)
     except SvgRetargetError as exc:
         _fail(exc)
 

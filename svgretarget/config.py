@@ -14,7 +14,7 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from .errors import ConfigError
+from .errors import ConfigError, JobInputError
 
 
 def option(default: Any, help: str = "", *, min: float | None = None, max: float | None = None):
@@ -366,6 +366,72 @@ def load_job(path: str, registry=None) -> JobSpec:
     except yaml.YAMLError as exc:
         raise ConfigError([f"YAML error: {exc}"], path) from None
     return parse_job(data, os.path.dirname(os.path.abspath(path)), path, registry)
+
+
+def _unreadable(path: str, folder_ok: bool) -> str | None:
+    """What keeps an input from being read, or None: missing, unreadable, a folder where a file
+    is needed, a pattern that matches nothing."""
+    if not os.path.exists(path) and any(ch in path for ch in "*?["):
+        import glob as globmod
+
+        found = sorted(f for f in globmod.glob(path) if os.path.isfile(f))
+        if not found:
+            return f"{path}: no files match this pattern"
+        return next((problem for problem in (_unreadable(f, False) for f in found) if problem), None)
+    if not os.path.exists(path):
+        return f"{path}: no such file"
+    if os.path.isdir(path):
+        if not folder_ok:
+            return f"{path}: is a folder, expected a file"
+        return None if os.access(path, os.R_OK | os.X_OK) else f"{path}: cannot read the folder"
+    try:
+        with open(path, "rb"):
+            pass
+    except OSError as exc:
+        return f"{path}: cannot read: {exc.strerror or exc}"
+    return None
+
+
+def input_problems(spec: JobSpec) -> list[str]:
+    """``KEY: PATH: problem`` for each input of a job that does not exist or cannot be read
+    (the keys of a saved motion, ``source`` None, have no source files)."""
+    items = []
+    if spec.source is not None:
+        if isinstance(spec.source.keys, str):
+            items.append(("source.keys", spec.source.keys, True))  # a folder of images may be the keys
+        items.append(("source.frames", spec.source.frames, True))
+    items.append(("target.keys", spec.target.keys, False))
+    return [f"{key}: {problem}" for key, path, folder_ok in items
+            if (problem := _unreadable(path, folder_ok)) is not None]
+
+
+def check_job(pjob, force: bool = False, source: str | None = None, outputs: list[str] | None = None) -> None:
+    """Everything a job needs from the disk, checked before anything runs: every input there and
+    readable, every output place fit for its kind, and nothing svgretarget did not write in the
+    way (unless ``force``). ``pjob`` is the pipeline ``Job`` to run (a spec alone will do);
+    ``source`` names the job file in the errors; ``outputs``: the files a command writes instead
+    of the job's outputs (``capture -o``).
+
+    Raises
+    ------
+    JobInputError
+        Listing every input and output place at fault, each with its key.
+    InputError
+        Naming the files that would be overwritten.
+    """
+    from . import output_kinds
+    from .io import manifest
+
+    if isinstance(pjob, JobSpec):
+        from .job import Job
+
+        pjob = Job(spec=pjob)
+    problems = input_problems(pjob.spec)
+    if outputs is None:
+        problems += output_kinds.place_problems(pjob.spec.output)
+    if problems:
+        raise JobInputError(problems, source)
+    manifest.check(output_kinds.existing_planned(pjob) if outputs is None else outputs, force)
 
 
 def reference_markdown(registry=None, only: str | None = "svgretarget") -> str:

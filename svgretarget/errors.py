@@ -21,6 +21,11 @@ class InputError(SvgRetargetError):
     """An input file (SVG, folder, glob) cannot be used; the message names the file and layer."""
 
 
+class JobInputError(ConfigError, InputError):
+    """A job's inputs (or output places) that cannot be used, found before it runs: ``problems``
+    lists each ``KEY: PATH: message``."""
+
+
 class StageError(SvgRetargetError):
     """A stage could not be loaded, is not a valid stage, or failed while running."""
 

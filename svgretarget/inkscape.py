@@ -152,14 +152,17 @@ def _prefix_ids(elements, prefix: str) -> None:
                     el.set(name, sub(value))
 
 
-def combine_files(source_keys: str, source_frames: str, target_keys: str, out: str) -> str:
+def combine_files(source_keys: str, source_frames: str, target_keys: str, out: str, force: bool = False) -> str:
     """One document for the effect from three keyframe files: the page of ``source_frames``,
     and per file a top-level layer (``source keys``, ``source frames``, ``target keys``) holding
     that file's layers (or top-level groups) as sublayers, with its ``<defs>`` and styles. Ids
-    are prefixed per file (``sk-``, ``sf-``, ``tk-``). Returns ``out``."""
+    are prefixed per file (``sk-``, ``sf-``, ``tk-``). Written under the overwrite rule
+    (:func:`svgretarget.io.manifest.write_file`; ``force`` overrides it). Returns ``out``."""
     import xml.etree.ElementTree as ET
 
-    from .io.svgout import atomic_write
+    from .io import manifest
+
+    manifest.check([out], force)
 
     ET.register_namespace("", "http://www.w3.org/2000/svg")
     ET.register_namespace("inkscape", INKSCAPE_NS)
@@ -183,7 +186,7 @@ def combine_files(source_keys: str, source_frames: str, target_keys: str, out: s
         layer.extend(poses)
         layers.append(layer)
     doc.extend(layers)
-    atomic_write(out, ET.tostring(doc, encoding="unicode", xml_declaration=True) + "\n")
+    manifest.write_file(out, ET.tostring(doc, encoding="unicode", xml_declaration=True) + "\n", force, seal=True)
     return out
 
 
@@ -208,19 +211,22 @@ def effect_job(document: str, out: str, folder: str, method: str = "multiscale",
 
 
 def run_effect(document: str, out: str, method: str = "multiscale", J: int | None = None, samples: int = 256,
-               fps: float = 12.0):
+               fps: float = 12.0, force: bool = False):
     """Retarget the document's input layers; write the frames to ``out`` as a layered file (a
-    layer per frame, all hidden but the first), which the effect puts into the document."""
+    layer per frame, all hidden but the first), which the effect puts into the document. ``out``
+    is written under the overwrite rule (checked before the work; ``force`` overrides it)."""
     import dataclasses
 
+    from .io import manifest
     from .pipeline import run
 
+    manifest.check([out], force)
     folder = tempfile.mkdtemp(prefix="svgretarget-effect-")
     try:
         spec = effect_job(document, os.path.join(folder, "out", "layered.svg"), folder, method, J, samples, fps)
-        job = run(dataclasses.replace(spec, force=True))
-        os.makedirs(os.path.dirname(os.path.abspath(out)) or ".", exist_ok=True)
-        shutil.copyfile(spec.output.layered, out)
+        job = run(dataclasses.replace(spec, force=True))  # a fresh temporary folder: nothing of the user's
+        with open(spec.output.layered, "rb") as fh:
+            manifest.write_file(out, fh.read(), force)  # already sealed by the write stage
         return job
     finally:
         shutil.rmtree(folder, ignore_errors=True)
@@ -253,26 +259,24 @@ def _template(name: str) -> str:
     return resources.files("svgretarget").joinpath("inkext", name).read_text(encoding="utf-8")
 
 
-def install(folder: str | None = None, python: str | None = None) -> list[str]:
+def install(folder: str | None = None, python: str | None = None, force: bool = False) -> list[str]:
     """Install the effect into ``folder`` (default: :func:`extensions_dir`); the script runs
     svgretarget with ``python`` (default: the Python running this, as it is named, so that a
-    virtual environment's stays itself). Returns the files written."""
+    virtual environment's stays itself). Files of the same names that svgretarget did not write
+    are refused unless ``force``. Returns the files written."""
+    from .io import manifest
+
     folder = os.path.abspath(folder or extensions_dir())
     python = os.path.abspath(python or sys.executable)
     script = _template(SCRIPT)
     if PYTHON_SLOT not in script:  # pragma: no cover - the template ships with it
         raise SvgRetargetError(f"the effect's script template has no {PYTHON_SLOT}")
     script = script.replace(PYTHON_SLOT, python.replace("\\", "\\\\").replace('"', '\\"'))
-    try:
-        os.makedirs(folder, exist_ok=True)
-        written = []
-        for name, text in ((INX, _template(INX)), (SCRIPT, script)):
-            path = os.path.join(folder, name)
-            tmp = path + ".tmp"
-            with open(tmp, "w", encoding="utf-8") as fh:
-                fh.write(text)
-            os.replace(tmp, path)
-            written.append(path)
-    except OSError as exc:
-        raise SvgRetargetError(f"{folder}: cannot install the effect: {exc.strerror}") from None
+    files = ((INX, _template(INX)), (SCRIPT, script))
+    manifest.check([os.path.join(folder, name) for name, _ in files], force)
+    written = []
+    for name, text in files:
+        path = os.path.join(folder, name)
+        manifest.write_file(path, text, force)
+        written.append(path)
     return written

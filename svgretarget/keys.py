@@ -21,7 +21,7 @@ from .core.contour import resample
 from .core.fourier import descriptors
 from .errors import InputError
 from .io import manifest
-from .io.svgout import atomic_write, path_data
+from .io.svgout import path_data
 
 #: Opacity of the guide (the source pose) in the key-pose file.
 GUIDE_OPACITY = 0.35
@@ -176,13 +176,10 @@ def aligned_poses(poses: list, samples: int = 256) -> list:
 
 def write_key_poses(out: str, suggestion: KeySuggestion, source, page, force: bool = False,
                     align: bool = True) -> str:
-    """Write the key-pose file (manifest and overwrite rules as for every output); the chosen
-    frames are read again, one at a time, and with ``align`` moved onto the first one's
+    """Write the key-pose file (manifest, seal and overwrite rules as for every output); the
+    chosen frames are read again, one at a time, and with ``align`` moved onto the first one's
     orientation and size (:func:`aligned_poses`)."""
-    path = os.path.abspath(out)
-    if os.path.isdir(path):
-        raise InputError(f"-o: {out} is a folder, expected a file name")
-    manifest.check([path], force)
+    path = check_output(out, force)
     wanted = {n: i for i, n in enumerate(suggestion.frames)}
     poses: list = [None] * len(wanted)
     for i, d in enumerate(source):
@@ -191,6 +188,15 @@ def write_key_poses(out: str, suggestion: KeySuggestion, source, page, force: bo
     from .io.drawing import Page
 
     text = key_poses_svg(page or Page(), aligned_poses(poses) if align else poses, suggestion)
-    sha = atomic_write(path, text)
-    manifest.record(os.path.dirname(path), {os.path.basename(path): sha})
+    manifest.write_file(path, text, force, seal=True)
+    return path
+
+
+def check_output(out: str, force: bool = False) -> str:
+    """The key-pose file's absolute path, once it is sure it may be written (a file name, not a
+    file svgretarget did not write unless ``force``): checked before the search."""
+    path = os.path.abspath(out)
+    if os.path.isdir(path):
+        raise InputError(f"-o: {out} is a folder, expected a file name")
+    manifest.check([path], force)
     return path

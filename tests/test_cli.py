@@ -150,9 +150,14 @@ def test_metadata_traces_version_and_inputs(hop):
     from svgretarget import __version__
 
     assert runner.invoke(app, ["run", "-q", str(hop / "job.yaml")]).exit_code == 0
+    from svgretarget.io.provenance import read_metadata
+
     text = (hop / "out" / "frames" / "frame-0001.svg").read_text()
-    meta = re.search(r'<metadata><svgretarget:run [^>]*version="([^"]+)" job="(sha256:[0-9a-f]{64})"', text)
+    # RDF with Dublin Core in <metadata>, read back by the project itself
+    meta = re.search(r'<metadata><rdf:RDF [^>]*><rdf:Description rdf:about="" dc:creator="svgretarget ([^"]+)" '
+                     r'dc:source="(sha256:[0-9a-f]{64})" /></rdf:RDF></metadata>', text)
     assert meta and meta.group(1) == __version__
+    assert read_metadata(text) == {"version": __version__, "job": meta.group(2)}
     assert meta.group(2) in (hop / "out" / "animation.svg").read_text()
     # another input, another digest
     keys = hop / "target_keys.svg"

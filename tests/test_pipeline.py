@@ -199,11 +199,11 @@ def test_a_write_that_stops_half_way_keeps_what_it_wrote(hop, monkeypatch):
     real = sio.atomic_write
     calls = []
 
-    def failing(path, text):
+    def failing(path, text, *seal):
         calls.append(path)
         if len(calls) == 10:
             raise InputError(f"{path}: cannot write: disk full")
-        return real(path, text)
+        return real(path, text, *seal)
 
     monkeypatch.setattr(sio, "atomic_write", failing)
     with pytest.raises(InputError, match="disk full"):

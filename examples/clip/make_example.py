@@ -51,7 +51,8 @@ def make_clip(path: str = os.path.join(HERE, "hop.gif")) -> None:
 def draw(keys: str = os.path.join(HERE, "key_poses.svg"), out: str = os.path.join(HERE, "target_keys.svg")) -> None:
     """The key-pose file with the ghost (body and eye) drawn in each empty ``draw`` sublayer."""
     with open(keys, encoding="utf-8") as fh:
-        text = fh.read()
+        # drawn in, the file is the artist's: svgretarget's seal (its last line) no longer holds
+        text = re.sub(r"<!-- svgretarget sha256:[0-9a-f]{64} -->\n\Z", "", fh.read())
     from svgretarget.io.frames import open_frames
     from svgretarget.keys import key_similarities
     from svgretarget.stages.trace import TraceConfig, trace_frame

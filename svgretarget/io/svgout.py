@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from . import provenance
 from .svgread import Page
 
 _UMASK = os.umask(0)
@@ -192,9 +193,10 @@ def _template(shapes: tuple, digits: int, precision: int) -> tuple[np.ndarray, n
     return chars, keep, 10.0 ** np.arange(digits - 1, -1, -1)
 
 
-def atomic_write(path: str, text) -> str:
+def atomic_write(path: str, text, seal: bool = False) -> str:
     """Write ``text`` (a string or bytes, or an iterable of them written in turn) to ``path`` through a
-    temporary file and a rename, so that no reader sees half a file.
+    temporary file and a rename, so that no reader sees half a file; with ``seal``, end it with
+    the seal line (:func:`svgretarget.io.provenance.seal_line`: svgretarget's own text files say so).
 
     Returns
     -------
@@ -221,6 +223,10 @@ def atomic_write(path: str, text) -> str:
                 data = piece.encode("utf-8") if isinstance(piece, str) else bytes(piece)
                 sha.update(data)
                 fh.write(data)
+            if seal:
+                line = provenance.seal_line(sha.hexdigest())
+                sha.update(line)
+                fh.write(line)
         os.replace(tmp, path)
     except BaseException as exc:
         if os.path.exists(tmp):
@@ -262,9 +268,9 @@ def _text(dwg, meta: str | None, body: str = "") -> str:
 
 
 def metadata(version: str, digest: str) -> str:
-    """A ``<metadata>`` element naming the tool version and the job digest (SVG 1.1 section 21)."""
-    return (f'<metadata><svgretarget:run xmlns:svgretarget="urn:svgretarget:1" version="{version}" '
-            f'job="{digest}" /></metadata>')
+    """A ``<metadata>`` element naming the tool version and the job digest (see
+    :func:`svgretarget.io.provenance.metadata`)."""
+    return provenance.metadata(version, digest)
 
 
 def _path(dwg, part: OutPart, d: str, id_: str, label: bool = False):
