@@ -431,7 +431,8 @@ def check_job(pjob, force: bool = False, source: str | None = None, outputs: lis
         problems += output_kinds.place_problems(pjob.spec.output)
     if problems:
         raise JobInputError(problems, source)
-    manifest.check(output_kinds.existing_planned(pjob) if outputs is None else outputs, force)
+    if not force:  # (planning counts the frames: not for nothing)
+        manifest.check(output_kinds.existing_planned(pjob) if outputs is None else outputs, force)
 
 
 def reference_markdown(registry=None, only: str | None = "svgretarget") -> str:

@@ -59,7 +59,9 @@ def foreign(paths: list[str]) -> list[str]:
         if not os.path.lexists(p):
             continue
         folder, name = os.path.split(os.path.abspath(p))
-        known = cache.setdefault(folder, read(folder))
+        if folder not in cache:  # (not setdefault: it would read the manifest for every path)
+            cache[folder] = read(folder)
+        known = cache[folder]
         if os.path.isdir(p):
             out.append(p)
             continue
