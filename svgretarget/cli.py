@@ -325,7 +325,7 @@ def preview(
     """Write one self-contained HTML page: source and retargeted animation side by side."""
     import dataclasses
 
-    from .config import load_job
+    from .config import check_job, load_job
     import numpy as np
 
     from .io import manifest
@@ -338,7 +338,7 @@ def preview(
         writers = [s for s in spec.pipeline if "written" in reg.get(s.use).provides]
         steps = tuple(s for s in spec.pipeline if s not in writers)
         path = os.path.abspath(out)
-        manifest.check([path], force)
+        check_job(spec, force, job_file, outputs=[path])
         bar = _Progress(quiet)
         try:
             job = run_from(Job(spec=dataclasses.replace(spec, pipeline=steps), progress=bar), reg)

@@ -180,9 +180,10 @@ def _job(hop, text):
 ])
 def test_validate_and_run_name_a_missing_input_by_its_key(hop, sources, key, needle):
     job = _job(hop, f"source: {sources}\ntarget: {{keys: target_keys.svg}}\noutput: {{frames: out/frames}}\n")
-    for command in ("validate", "run"):
-        code, out = invoke(command, job)
-        one_line_error(code, out, "j.yaml", key, needle)
+    for args in (["validate"], ["run"], ["preview", "-o", hop / "out" / "p.html"],
+                 ["capture", "-o", hop / "out" / "m.json"]):
+        code, out = invoke(*args, job)
+        one_line_error(code, out, key, needle)
     assert not (hop / "out").exists()
 
 
