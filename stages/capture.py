@@ -47,9 +47,8 @@ def map_chunks(job: Job, fn, tasks: list, label: str) -> list:
 
 @dataclass(frozen=True)
 class FourierConfig:
-    candidates: int = option(3, "rival start points kept per key (the best peaks over all shifts, and "
-                                "one more with the rotation held at 0); the joint weight fit starts "
-                                "from the best of them", min=1)
+    candidates: int = option(3, "rival start points kept per key; the joint weight fit starts from the best of them",
+                             more="the best peaks over all shifts, and one more with the rotation held at 0", min=1)
 
 
 def _similarity_chunk(frames, keys, candidates):
@@ -102,32 +101,33 @@ class WeightsConfig:
     joint: bool = option(True, "one similarity per frame fitted jointly with the weights; false: "
                                "the paper's per-key similarities")
     iterations: int = option(4, "alternations of weights and similarity (joint form)", min=0)
-    starts: int = option(4, "joint form: each frame's rigid hypotheses, from this many of the "
-                            "best-fitting (key, start point) candidates 20 deg apart or more; which "
-                            "one each frame keeps is chosen along the sequence (track)", min=1)
+    starts: int = option(4, "joint form: each frame's rigid hypotheses, from this many best (key, start point) "
+                            "candidates", more="20 deg apart or more; which one each frame keeps is chosen along "
+                                               "the sequence (track)", min=1)
     reparametrise: int = option(0, "times the frame is resampled along the fitted blend and refitted "
                                    "(joint form)", min=0)
-    respace: bool = option(True, "frames are resampled evenly along their own outline low-passed to "
-                                 "|frequency| <= cutoff before the fit, so that noise on the outline "
-                                 "does not bend their spacing")
-    cutoff: int | None = option(None, "re-parametrisation and respacing measure arc length on the frame "
-                                      "low-passed to |frequency| <= cutoff (default N/4), so noise does not "
-                                      "bend it", min=1)
+    respace: bool = option(True, "resample frames evenly along their own outline low-passed to cutoff, before "
+                                 "the fit", more="so that noise on the outline (|frequency| > cutoff) "
+                                                 "does not bend their spacing")
+    cutoff: int | None = option(None, "the |frequency| that re-parametrisation and respacing low-pass to "
+                                      "(default N/4)", more="they measure arc length on the frame low-passed to "
+                                                            "|frequency| <= cutoff, so noise does not bend it", min=1)
     regularize: float = option(0.05, "pull of each band toward the coarser band's weights", min=0.0)
-    growth: float = option(1.0, "the pull grows with frequency as (band's top |frequency|) ** growth: "
-                                "fine bands, where registration and noise errors are largest, "
-                                "stay closer to the coarse weights", min=0.0)
-    shrink: float = option(200.0, "joint form: shrink each band's departure from the coarser band "
-                                  "unless it explains far more than noise would (noise estimated per "
-                                  "frame from the finest band; 0: off)", min=0.0)
-    track: bool = option(True, "the frames are a sequence: each frame's rigid basin (key, start point, "
-                               "rotation) is chosen along the whole sequence, so a near-symmetric body "
-                               "does not flip; false: independent poses, each frame on its own")
+    growth: float = option(1.0, "the pull grows with frequency as (band's top |frequency|) ** growth",
+                           more="fine bands, where registration and noise errors are largest, stay closer to "
+                                "the coarse weights", min=0.0)
+    shrink: float = option(200.0, "joint form: shrink each band's departure from the coarser band (0: off)",
+                           more="a departure stays when it explains far more than noise would (noise "
+                                "estimated per frame from the finest band)", min=0.0)
+    track: bool = option(True, "the frames are a sequence: each frame's rigid basin chosen along it (false: "
+                               "each on its own)",
+                         more="the basin is the key, start point and rotation; chosen along the whole "
+                              "sequence, a near-symmetric body does not flip; false: independent poses")
     smoothness: float = option(1.0, "weight of the motion's smoothness against each frame's own fit "
                                     "when tracking", min=0.0)
-    extrapolate: float | None = option(0.25, "trust region: every weight >= -extrapolate, so a wrong pose "
-                                            "cannot be fitted by extrapolating far past the keys "
-                                            "(null: unbounded)", min=0.0)
+    extrapolate: float | None = option(0.25, "trust region: every weight >= -extrapolate (null: unbounded)",
+                                       more="it keeps a wrong pose from being fitted by extrapolating far past the keys",
+                                       min=0.0)
     bands: tuple[int, ...] | None = option(None, "upper |frequency| of each band (default 1,2,4,8,...,N/2)")
     solver: Literal["enumerate", "quadprog"] = option("enumerate", "exact vectorised enumeration of "
                                                                   "supports, or quadprog per problem")
@@ -236,8 +236,8 @@ class Nearest(_Weights):
 
 @dataclass(frozen=True)
 class RetargetConfig:
-    samples: int | None = option(None, "points per output contour (default: the sampling N); more "
-                                       "evaluates the same Fourier series more densely", min=8)
+    samples: int | None = option(None, "points per output contour (default: the sampling N)",
+                                 more="more evaluates the same Fourier series more densely", min=8)
 
 
 class Retarget:

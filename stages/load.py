@@ -10,6 +10,7 @@ from svgretarget.config import KeyFrames, option
 from svgretarget.errors import InputError
 from svgretarget.io import svgread
 from svgretarget.io.frames import open_frames
+from svgretarget.io.labels import count_mismatch
 from svgretarget.io.raster import RasterSource, is_raster
 from svgretarget.pipeline import Job
 
@@ -20,12 +21,13 @@ class LoadConfig:
                                                "hidden inside a layer are always skipped)")
 
 
-def _pair_keys(sl: list[str], where: str, tgt: svgread.Document) -> svgread.Document:
+def _pair_keys(sl: list[str], where: str, tgt: svgread.Document, listed: bool = False,
+               motion: bool = False) -> svgread.Document:
     """Target keys in the source keys' order (``sl``, their labels, from ``where``): by label
-    when both label them alike, else by order."""
+    when both label them alike, else by order (``listed``, ``motion``: see
+    :func:`~svgretarget.io.labels.count_mismatch`)."""
     if len(sl) != len(tgt.layers):
-        raise InputError(f"key count mismatch: {where} has {len(sl)} key poses, "
-                         f"{tgt.path} has {len(tgt.layers)}")
+        raise InputError(count_mismatch(sl, where, [d.label for d in tgt.layers], tgt.path, listed, motion))
     order = svgread.match_labels(sl, [d.label for d in tgt.layers])
     return dataclasses.replace(tgt, layers=tuple(tgt.layers[i] for i in order))
 
@@ -46,12 +48,15 @@ class Load:
         hidden = self.config.include_hidden_layers
         tgt = svgread.read_layers(spec.target.keys, hidden)
         if spec.source is None:  # applying a saved motion: the target alone, keyed like the motion
-            return dataclasses.replace(job, target_keys=_pair_keys(list(job.key_labels), job.motion_file, tgt))
+            return dataclasses.replace(job, target_keys=_pair_keys(list(job.key_labels), job.motion_file, tgt,
+                                                                   motion=True))
         # frames are read one at a time as the sample stage asks for them; raster ones (images,
         # GIF, video) are decoded one at a time too, and traced by the trace stage
         frames = open_frames(spec.source.frames, hidden, tolerant=spec.skip_bad_frames)
         src = _source_keys(spec.source.keys, frames, hidden)
-        tgt = _pair_keys([d.label for d in src.layers], src.path, tgt)
+        listed = isinstance(spec.source.keys, KeyFrames)
+        where = f"source.keys.frames ({src.path})" if listed else src.path
+        tgt = _pair_keys([d.label for d in src.layers], where, tgt, listed)
         return dataclasses.replace(job, source_keys=src, target_keys=tgt, frames=frames, page=frames.page)
 
 

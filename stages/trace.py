@@ -26,9 +26,8 @@ from svgretarget.pipeline import Job
 @dataclass(frozen=True)
 class TraceConfig:
     figure: Literal["auto", "background", "alpha", "colour"] = option(
-        "auto", "how the figure is told from the rest: by its distance to the background colour, by "
-                "alpha, or by its own colour (colour or parts); auto: alpha when the border is "
-                "transparent, else background")
+        "auto", "how the figure is found: by distance to the background colour, by alpha, or by its colour",
+        more="its colour: the colour or parts option; auto: alpha when the border is transparent, else background")
     background: str | None = option(None, "background colour (#rrggbb); default: the median of the "
                                            "image's border")
     colour: str | None = option(None, "the figure's colour (#rrggbb), with figure: colour")
@@ -40,8 +39,9 @@ class TraceConfig:
                                                         "largest, or every one of at least min_area")
     holes: bool = option(True, "trace holes (as inner outlines); false fills them in")
     min_area: float = option(16.0, "pixels: smaller regions and holes are left out", min=0.0)
-    smooth: bool = option(True, "a [1, 2, 1] filter on the soft mask before the 0.5 contour: edges closer "
-                                "(0.05 to 0.035 px mean on a clean 512 px render), corners rounded by about a pixel")
+    smooth: bool = option(True, "a [1, 2, 1] filter on the soft mask before the 0.5 contour",
+                          more="edges closer (0.05 to 0.035 px mean on a clean 512 px render), corners rounded "
+                               "by about a pixel")
 
     def settings(self) -> TraceSettings:
         return TraceSettings(self.figure, self.background, self.colour, self.tolerance,

@@ -30,10 +30,10 @@ from svgretarget.pipeline import BATCH, KEPT_FOR_SINK, ROW_FIELDS, Job, StageReg
 class WriteConfig:
     curves: Literal["bezier", "polyline"] = option("bezier", "cubic Béziers fitted from the Fourier "
                                                              "series, or the sampled polygons")
-    tolerance: float = option(0.1, "largest deviation of the Béziers from the retargeted outline, in "
-                                   "user units: segments are split until every frame is within it", min=1e-6)
-    corner: float = option(25.0, "a node of the target keys whose tangent turns by more than this many degrees "
-                                 "stays a corner (a cusp node); the others are smooth", min=0.0, max=180.0)
+    tolerance: float = option(0.1, "largest deviation of the Béziers from the retargeted outline, in user units",
+                              more="segments are split until every frame is within it", min=1e-6)
+    corner: float = option(25.0, "a target key node whose tangent turns by more than this (degrees) stays a corner",
+                           more="as a cusp node; the others are smooth", min=0.0, max=180.0)
     precision: int = option(3, "decimal places of coordinates", min=0, max=12)
     interpolate: bool = option(False, "tween the animations (SMIL and Lottie) linearly between frames "
                                       "instead of holding each for 1/fps s")
@@ -241,6 +241,9 @@ class Write:
             if out.motion:
                 done.add(out.motion, atomic_write(out.motion, motion.json_pieces(motion_of(job))))
             complete = True
+        except KeyboardInterrupt as exc:
+            exc.written = tuple(done.paths)  # what the command says was kept (svgretarget.commandline)
+            raise
         finally:
             # what reached the disk is ours, even if the run stopped half way; our frames of an
             # earlier, longer run go only once this run's frames are all written

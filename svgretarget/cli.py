@@ -10,9 +10,10 @@ from typing import List, Optional
 import typer
 
 from . import __version__
+from .commandline import Command, Group
 from .errors import SvgRetargetError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+app = typer.Typer(cls=Group, add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Capture the motion of a cartoon character drawn as SVG and replay it on another.")
 
 _state = {"debug": False}
@@ -70,6 +71,8 @@ class _Progress:
 FORCE = typer.Option(False, "--force", help="Overwrite files in the outputs that svgretarget did not write.")
 SKIP = typer.Option(False, "--skip-bad-frames", help="Report and skip frames that cannot be used, instead of stopping.")
 LOTTIE = typer.Option(None, "--lottie", help="Also write one Lottie animation (JSON), a shape layer per part.")
+#: Every kind of frames input (svgretarget.io.frames, .raster): the commands that read frames say so.
+FRAMES_HELP = "Source frames: a layered SVG, a folder or glob of SVGs or images, a GIF, a video or Lottie JSON."
 WORKERS = typer.Option(0, "--workers", "-j", min=0, help="Processes to spread the frames over; 0: one per core "
                        "(same bytes out with any number).")
 
@@ -92,6 +95,9 @@ def _report(job, quiet: bool, summary: str | None = None) -> None:
     """Warn about skipped frames; say what was written (or ``summary``)."""
     for label, reason in job.skipped:
         typer.echo(f"warning: skipped frame {label!r}: {reason}", err=True)
+    pairing = _pairing_warning(job)
+    if pairing:
+        typer.echo(pairing, err=True)
     if quiet:
         return
     from .io.leftout import job_lines
@@ -105,14 +111,29 @@ def _report(job, quiet: bool, summary: str | None = None) -> None:
 
         frames = sum(1 for p in job.written if is_frame(p))
         pngs = sum(1 for p in job.written if is_frame(p, ".png"))
-        extra = [p for p in job.written if not (is_frame(p) or is_frame(p, ".png"))]
-        where = f" to {job.spec.output.frames}" if frames else ""
-        summary = f"wrote {frames} frames{where}" + (f", {pngs} PNG frames to {job.spec.output.png}" if pngs else "") \
-            + "".join(f", {p}" for p in extra)
+        # only what was written: a job without output.frames writes no frame files
+        said = ([f"{frames} frames to {job.spec.output.frames}"] if frames else []) \
+            + ([f"{pngs} PNG frames to {job.spec.output.png}"] if pngs else []) \
+            + [p for p in job.written if not (is_frame(p) or is_frame(p, ".png"))]
+        summary = "wrote " + ", ".join(said) if said else "wrote nothing"
     typer.echo(summary + skipped)
 
 
-@app.command("run")
+def _pairing_warning(job) -> str:
+    """A line when the key poses were paired by order and their labels do not match."""
+    from .io.labels import paired_by_order_line
+
+    tgt = job.target_keys
+    if tgt is None:
+        return ""
+    if job.source_keys is not None:
+        src, where = [d.label for d in job.source_keys.layers], job.source_keys.path
+    else:  # a saved motion's keys
+        src, where = list(job.key_labels), job.motion_file
+    return paired_by_order_line(src, where, [d.label for d in tgt.layers], tgt.path)
+
+
+@app.command("run", cls=Command)
 def run_cmd(
     job_file: str = typer.Argument(..., metavar="JOB.yaml", help="The job file."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
@@ -129,11 +150,11 @@ def run_cmd(
         _fail(exc)
 
 
-@app.command()
+@app.command(cls=Command)
 def retarget(
-    source_keys: str = typer.Argument(..., help="SVG with the source key poses as layers."),
-    target_keys: str = typer.Argument(..., help="SVG with the target in the same poses."),
-    frames: str = typer.Argument(..., help="Source frames: layered SVG, folder or glob."),
+    source_keys: str = typer.Argument(..., metavar="SOURCE_KEYS", help="SVG with the source key poses as layers."),
+    target_keys: str = typer.Argument(..., metavar="TARGET_KEYS", help="SVG with the target in the same poses."),
+    frames: str = typer.Argument(..., metavar="FRAMES", help=FRAMES_HELP),
     out: str = typer.Option(..., "--out", "-o", help="Folder for the frames."),
     animation: Optional[str] = typer.Option(None, "--animation", help="Also write one animated SVG."),
     layered: Optional[str] = typer.Option(None, "--layered", help="Also write one Inkscape file, a layer per frame."),
@@ -157,7 +178,7 @@ def retarget(
         _fail(exc)
 
 
-@app.command()
+@app.command(cls=Command)
 def capture(
     inputs: List[str] = typer.Argument(..., metavar="JOB.yaml | SOURCE_KEYS FRAMES",
                                        help="A job file, or the source keys and frames."),
@@ -193,10 +214,10 @@ def capture(
         _fail(exc)
 
 
-@app.command()
+@app.command(cls=Command)
 def apply(
     motion_file: str = typer.Argument(..., metavar="MOTION.json", help="A motion saved by capture."),
-    target_keys: str = typer.Argument(..., help="SVG with the target in the source's key poses."),
+    target_keys: str = typer.Argument(..., metavar="TARGET_KEYS", help="SVG with the target in the source's key poses."),
     out: Optional[str] = typer.Option(None, "--out", "-o", help="Folder for the frames."),
     animation: Optional[str] = typer.Option(None, "--animation", help="Also write one animated SVG."),
     layered: Optional[str] = typer.Option(None, "--layered", help="Also write one Inkscape file, a layer per frame."),
@@ -225,7 +246,7 @@ def apply(
         _fail(exc)
 
 
-@app.command()
+@app.command(cls=Command)
 def batch(
     jobs: Optional[List[str]] = typer.Argument(None, metavar="JOB.yaml ...", help="Job files, globs of them "
                                                "(quoted), or batch files (YAML: a list of job files)."),
@@ -274,16 +295,16 @@ def batch(
     raise typer.Exit(1 if failed else 0)
 
 
-@app.command()
+@app.command(cls=Command)
 def keys(
-    frames: str = typer.Argument(..., metavar="FRAMES", help="Source frames: layered SVG, folder or glob."),
+    frames: str = typer.Argument(..., metavar="FRAMES", help=FRAMES_HELP),
     k: int = typer.Option(..., "-k", "--keys", min=1, help="How many key poses to choose."),
     out: str = typer.Option(..., "--out", "-o", help="The Inkscape file to write (key_poses.svg)."),
     method: str = typer.Option("greedy", "--method", help="greedy (forward selection and exchanges on the fit "
                                "error; measured better) or kmedoids."),
     samples: int = typer.Option(64, "--samples", min=16, help="Points per outline in the search."),
-    search_frames: int = typer.Option(240, "--search-frames", min=1, help="Choose among and score on at most "
-                                      "this many frames, spread evenly over a longer clip (the table is on all)."),
+    search_frames: int = typer.Option(240, "--search-frames", min=1, help="Search at most this many frames, "
+                                      "spread evenly over a longer clip (the table is on all)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     force: bool = FORCE,
     skip_bad_frames: bool = SKIP,
@@ -307,9 +328,9 @@ def keys(
         typer.echo(f"wrote {out}: {k} key poses (frames {', '.join(map(str, suggestion.frames))})")
 
 
-@app.command()
+@app.command(cls=Command)
 def preview(
-    job_file: str = typer.Argument(..., metavar="JOB.yaml"),
+    job_file: str = typer.Argument(..., metavar="JOB.yaml", help="The job file."),
     out: str = typer.Option(..., "--out", "-o", help="The HTML file to write."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     force: bool = FORCE,
@@ -357,7 +378,7 @@ def preview(
         _fail(exc)
 
 
-@app.command()
+@app.command(cls=Command)
 def inspect(
     svg_file: str = typer.Argument(..., metavar="FILE", help="An SVG file (or .svgz)."),
     out: Optional[str] = typer.Option(None, "--out", "-o", help="Also write what was read as a plain SVG."),
@@ -377,8 +398,8 @@ def inspect(
         _fail(SvgRetargetError(f"{out}: cannot write: {exc.strerror}"))
 
 
-@app.command()
-def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml")):
+@app.command(cls=Command)
+def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml", help="The job file.")):
     """Check a job file without running it."""
     from .config import load_job
 
@@ -389,7 +410,7 @@ def validate(job_file: str = typer.Argument(..., metavar="JOB.yaml")):
     typer.echo(f"{job_file}: ok ({len(spec.pipeline)} stages: {', '.join(s.use for s in spec.pipeline)})")
 
 
-@app.command()
+@app.command(cls=Command)
 def stages(markdown: bool = typer.Option(False, "--markdown", help="Print the job reference "
                                          "(docs/config.md) for the built-in stages instead.")):
     """List the installed stages, their options with defaults, and the package of each."""
@@ -413,14 +434,14 @@ def stages(markdown: bool = typer.Option(False, "--markdown", help="Print the jo
             typer.echo(f"    {opt}: {tp} = {default!r}  {help_}")
 
 
-inkscape_app = typer.Typer(no_args_is_help=True, help="The Inkscape effect: Extensions > Animation > Retarget.")
+inkscape_app = typer.Typer(cls=Group, no_args_is_help=True, help="The Inkscape effect: Extensions > Animation > Retarget.")
 app.add_typer(inkscape_app, name="inkscape")
 
 
-@inkscape_app.command("install")
+@inkscape_app.command("install", cls=Command)
 def inkscape_install(
-    dir: Optional[str] = typer.Option(None, "--dir", help="The extensions folder (default: "
-                                      "$INKSCAPE_PROFILE_DIR/extensions, else `inkscape --user-data-directory`/extensions)."),
+    dir: Optional[str] = typer.Option(None, "--dir", help="The extensions folder (default: Inkscape's user "
+                                      "extensions folder; see docs/inkscape.md)."),
 ):
     """Install the effect into Inkscape's user extensions folder; it will run this svgretarget."""
     from . import inkscape
@@ -434,11 +455,11 @@ def inkscape_install(
     typer.echo(f"restart Inkscape, then: Extensions > Animation > Retarget (runs {sys.executable})")
 
 
-@inkscape_app.command("document")
+@inkscape_app.command("document", cls=Command)
 def inkscape_document(
-    source_keys: str = typer.Argument(..., help="SVG with the source key poses as layers."),
-    frames: str = typer.Argument(..., help="SVG with the source frames as layers."),
-    target_keys: str = typer.Argument(..., help="SVG with the target in the same poses."),
+    source_keys: str = typer.Argument(..., metavar="SOURCE_KEYS", help="SVG with the source key poses as layers."),
+    frames: str = typer.Argument(..., metavar="FRAMES", help="SVG with the source frames as layers."),
+    target_keys: str = typer.Argument(..., metavar="TARGET_KEYS", help="SVG with the target in the same poses."),
     out: str = typer.Option(..., "--out", "-o", help="The document to write."),
 ):
     """Put three keyframe files into one document for the effect: a top-level layer each."""
@@ -451,10 +472,10 @@ def inkscape_document(
     typer.echo(f"wrote {out}")
 
 
-@inkscape_app.command("effect")
+@inkscape_app.command("effect", cls=Command)
 def inkscape_effect(
     document: str = typer.Argument(..., metavar="DOCUMENT.svg", help="A document with the layers 'source keys', "
-                                   "'source frames' and 'target keys', a sublayer per pose or frame."),
+                                   "'source frames', 'target keys'."),
     out: str = typer.Option(..., "--out", "-o", help="The layered file to write: a layer per frame."),
     method: str = typer.Option("multiscale", "--method", help="multiscale, single or nearest."),
     J: int = typer.Option(0, "--J", min=0, help="At most J non-zero weights per band; 0: all keys."),

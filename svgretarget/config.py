@@ -17,14 +17,19 @@ from typing import Any, Literal
 from .errors import ConfigError
 
 
-def option(default: Any, help: str = "", *, min: float | None = None, max: float | None = None):
-    """A config field with a default, a one-line help text and optional numeric bounds."""
+#: Longest ``help`` of an option: one line of ``svgretarget stages``; the rest goes in ``more``.
+HELP_CHARS = 100
+
+
+def option(default: Any, help: str = "", *, more: str = "", min: float | None = None, max: float | None = None):
+    """A config field with a default, a one-line help text (at most :data:`HELP_CHARS`), detail
+    for the job reference (``more``, in docs/config.md) and optional numeric bounds."""
     kw = {"default_factory": lambda: default} if isinstance(default, (list, dict)) else {"default": default}
-    return field(metadata={"help": help, "min": min, "max": max}, **kw)
+    return field(metadata={"help": help, "more": more, "min": min, "max": max}, **kw)
 
 
-def required(help: str = ""):
-    return field(metadata={"help": help, "min": None, "max": None, "required": True})
+def required(help: str = "", *, more: str = ""):
+    return field(metadata={"help": help, "more": more, "min": None, "max": None, "required": True})
 
 
 def _type_name(tp) -> str:
@@ -160,14 +165,18 @@ def _optional(tp) -> bool:
     return type(None) in typing.get_args(tp)
 
 
-def describe(cls) -> list[tuple[str, str, Any, str]]:
-    """``(name, type, default, help)`` of each option of a config dataclass."""
+def describe(cls, detail: bool = False) -> list[tuple[str, str, Any, str]]:
+    """``(name, type, default, help)`` of each option of a config dataclass (``detail``: the help
+    with its ``more``, as the job reference has it)."""
     hints = typing.get_type_hints(cls)
     rows = []
     for f in dataclasses.fields(cls):
         default = f.default if f.default is not dataclasses.MISSING else (
             f.default_factory() if f.default_factory is not dataclasses.MISSING else None)
-        rows.append((f.name, _type_name(hints[f.name]) + _bounds(f.metadata), default, f.metadata.get("help", "")))
+        help_, more = f.metadata.get("help", ""), f.metadata.get("more", "")
+        if detail and more:
+            help_ = f"{help_}; {more}"
+        rows.append((f.name, _type_name(hints[f.name]) + _bounds(f.metadata), default, help_))
     return rows
 
 
@@ -176,21 +185,24 @@ class KeyFrames:
     """Source keys taken from the frames themselves: ``source.keys: {frames: [1, 12, 30]}``."""
 
     frames: tuple[int, ...] = required("1-based numbers of the frames that are the key poses")
-    align: bool = option(True, "move each key frame (all its parts) by the similarity that best maps its "
-                               "main outline onto the first listed frame's, the smaller rotation of rival "
-                               "fits: the frames seen in one orientation and size, as drawn key poses "
-                               "are, and as `svgretarget keys` draws the guides (false: each key in its "
-                               "frame's own pose)")
+    align: bool = option(True, "move each key frame onto the first listed one (false: each key in its frame's "
+                               "own pose)",
+                         more="it moves all its parts, by the similarity that best maps its main outline onto the "
+                              "first listed frame's, the smaller rotation of rival fits: the frames seen in one "
+                              "orientation and size, as drawn key poses are, and as `svgretarget keys` draws "
+                              "the guides")
 
 
 @dataclass(frozen=True)
 class SourceSpec:
-    keys: str | KeyFrames = required("SVG whose layers (or top-level groups) are the source key poses; "
-                                     "images (folder, glob, GIF); or {frames: [1, 12, 30]}, frames of "
-                                     "source.frames")
-    frames: str = required("SVG with one layer per frame, a folder of SVG files, or a glob; or raster: "
-                           "a folder or glob of images, an animated GIF, a video (MP4, WebM, MOV); "
-                           "raster frames are traced (docs/raster.md)")
+    keys: str | KeyFrames = required("SVG whose layers (or top-level groups) are the source key poses; or "
+                                     "images; or frames",
+                                     more="images: a folder, glob or GIF; frames: {frames: [1, 12, 30]}, "
+                                          "frames of source.frames")
+    frames: str = required("SVG with one layer per frame, a folder or glob of SVG files; or images, GIF, "
+                           "video, Lottie",
+                           more="raster: a folder or glob of images, an animated GIF, a video (MP4, WebM, MOV), "
+                                "traced (docs/raster.md); a Lottie file (.json), drawn by the lottie package")
     parts: tuple[str, ...] | None = option(None, "labels or ids of the source parts that drive the "
                                                  "capture (default: every closed outline)")
 
@@ -208,8 +220,8 @@ class OutputSpec:
     motion: str | None = option(None, "file for the captured motion (JSON), to apply to other targets")
     fps: float = option(12.0, "frames per second of the animations (SMIL and Lottie)", min=0.001)
     lottie: str | None = option(None, "file for one Lottie animation (JSON), a shape layer per part")
-    video: str | None = option(None, "file for a review video of the retargeted frames (.mp4, .webm or "
-                                     ".gif), drawn by resvg; needs the render extra")
+    video: str | None = option(None, "file for a review video of the retargeted frames (.mp4, .webm, .gif); "
+                                     "needs the render extra", more="drawn by resvg")
     png: str | None = option(None, "folder for frame-0001.png, ...: the retargeted frames drawn by resvg; "
                                    "needs the render extra")
     side_by_side: bool = option(False, "the video and PNG frames show source | result in one picture")
@@ -382,7 +394,7 @@ def reference_markdown(registry=None, only: str | None = "svgretarget") -> str:
 
     def table(cls) -> list[str]:
         rows = ["| key | type | default | meaning |", "|---|---|---|---|"]
-        for name, tp, default, help_ in describe(cls):
+        for name, tp, default, help_ in describe(cls, detail=True):
             shown = "required" if default is None and "null" not in tp and tp != "None" else repr(default)
             rows.append(f"| `{name}` | {tp} | `{shown}` | {help_} |")
         return rows

@@ -107,12 +107,21 @@ def processed(job: Job, run: list, by_frames: bool, size: int, provided: set, to
     pending: collections.deque = collections.deque()
     # forked under the limit, each worker keeps one BLAS thread: one of N processes, a
     # multi-threaded BLAS in each would fight over the cores
-    with threadpool_limits(1), ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+    with threadpool_limits(1), ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
+                                                   initializer=_ignore_sigint) as pool:
         try:
             yield from _in_order(pool, read, pending, workers, job.spec, by_frames, progress, total)
         except BaseException:
             pool.shutdown(cancel_futures=True)  # a batch failed: the ones queued behind it need not run
             raise
+
+
+def _ignore_sigint() -> None:
+    """In a worker: leave Ctrl-C to the main process, which stops the pool (a worker would print
+    its traceback)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _in_order(pool, read, pending, workers, spec, by_frames, progress, total):

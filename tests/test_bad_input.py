@@ -47,7 +47,7 @@ def _job(hop, **files):
 
 @pytest.mark.parametrize("name, content, needle", [
     ("missing.svg", None, "no such file"),
-    ("binary.svg", b"\x89PNG\r\n\x1a\n\x00\x00\x00", "malformed XML"),
+    ("binary.svg", b"\x89PNG\r\n\x1a\n\x00\x00\x00", "not an SVG file (a PNG image)"),
     ("empty.svg", b"", "the file is empty"),
     ("page.svg", b"<html><body>hi</body></html>", "not an SVG file"),
     ("broken.svg", b"<svg xmlns='http://www.w3.org/2000/svg'>\n<g>\n<path d='M0 0'>\n</svg>", "bad.svg:4:"),

@@ -256,7 +256,7 @@ def test_inspect_lists_what_is_read_and_writes_it_as_plain_svg(tmp_path):
         f"{f}: 1 drawing (page width=100 height=50 viewBox=0 0 200 100)",
         "drawing 'icon': 2 parts",
         "  'r': 1 subpath (closed), fill-rule nonzero; fill:red",
-        "  'part-2': 2 subpaths (closed, open), fill-rule evenodd; fill-rule:evenodd",
+        "  'part-2': 2 subpaths (closed, open), fill-rule evenodd; no other style",
         "  left out: 1 text (#t)"]
     again, page = read_drawing(str(out))
     assert (page.width, page.height, page.viewbox) == ("100", "50", "0 0 200 100")

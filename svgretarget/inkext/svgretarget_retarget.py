@@ -66,6 +66,7 @@ warnings.simplefilter("ignore")  # a warning on stderr would open a dialog too
 
 try:
     import inkex
+    from lxml import etree  # inkex's own parser
 except ImportError as exc:  # pragma: no cover - depends on the system's python3
     if __name__ != "__main__":
         raise
@@ -75,11 +76,11 @@ except ImportError as exc:  # pragma: no cover - depends on the system's python3
 
 
 def _message(stderr: str) -> str:
-    """svgretarget's own error lines (``error: ...``), else the last line it printed."""
+    """svgretarget's own error lines (``error: ...``) in one line, else the last line it printed."""
     lines = [ln.strip() for ln in (stderr or "").splitlines() if ln.strip()]
     errors = [ln[len("error: "):] for ln in lines if ln.startswith("error: ")]
     if errors:
-        return "svgretarget: " + "\n".join(errors)
+        return "svgretarget: " + "; ".join(errors)
     return "svgretarget failed: " + (lines[-1] if lines else "no message")
 
 
@@ -91,6 +92,16 @@ class Retarget(inkex.EffectExtension):
         pars.add_argument("--J", type=int, default=0)
         pars.add_argument("--samples", type=int, default=256)
         pars.add_argument("--fps", type=float, default=12.0)
+
+    def load(self, stream):
+        # inkex prints a page on a parse error, then fails with a traceback: say it in one line
+        data = stream.read()
+        try:
+            etree.fromstring(data, parser=etree.XMLParser(huge_tree=True))
+        except etree.XMLSyntaxError as exc:
+            name = self.options.input_file if isinstance(self.options.input_file, str) else "the document"
+            raise inkex.AbortExtension(f"svgretarget: {name}: not a well-formed SVG document ({exc})") from None
+        return super().load(io.BytesIO(data))
 
     def effect(self):
         if not os.path.exists(PYTHON):
@@ -148,4 +159,10 @@ class Retarget(inkex.EffectExtension):
 
 
 if __name__ == "__main__":
-    Retarget().run()
+    try:
+        Retarget().run()
+    except SystemExit as exc:
+        # inkex exits -5 (251) after its one-line message; a filter's failure is status 1
+        if exc.code == getattr(inkex.utils, "ABORT_STATUS", -5):
+            sys.exit(1)
+        raise

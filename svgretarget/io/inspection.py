@@ -34,15 +34,18 @@ def _has_layers(path: str) -> bool:
 
 def read_for_inspection(path: str) -> Document:
     """A file as the project would read it: its layers when it has Inkscape layers (keys or
-    frames), else the whole file as one drawing (a frame of a folder)."""
+    frames), else the whole file as one drawing (a frame of a folder). A layer or file with
+    nothing drawable is a drawing of no parts here: inspecting says what was left out of it."""
     if _has_layers(path):
-        return read_layers(path)
-    drawing, page = read_drawing(path)
+        return read_layers(path, empty_ok=True)
+    drawing, page = read_drawing(path, empty_ok=True)
     return Document(path, page, (drawing,), drawing.left_out)
 
 
 def _style(part) -> str:
-    return "; ".join(f"{k}:{v}" for k, v in part.style) or "no style"
+    # the fill rule has its own place on the line
+    rest = "; ".join(f"{k}:{v}" for k, v in part.style if k != "fill-rule")
+    return rest or ("no other style" if dict(part.style).get("fill-rule") else "no style")
 
 
 def listing(doc: Document) -> list[str]:
@@ -60,6 +63,8 @@ def listing(doc: Document) -> list[str]:
                        f"({shut}), fill-rule {rule}; {_style(p)}")
         if d.left_out:
             out.append(f"  {leftout.line(d.left_out)}")
+    if not any(d.parts for d in doc.layers):
+        out.append("nothing drawable was read (svgretarget reads filled or stroked paths and basic shapes)")
     return out
 
 

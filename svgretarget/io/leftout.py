@@ -1,7 +1,8 @@
 """What a reading left out, by design, and the line that says so.
 
 Text, images, clip paths, masks, markers and filters are not read as parts (the outlines are
-drawn without them), and a ``<use>`` of a missing element is skipped. The reader records each as
+drawn without them), and a ``<use>`` of a missing element and a shape with neither fill nor
+stroke are skipped. The reader records each as
 ``(kind, name)``: ``name`` is ``#id`` of the element left out (for clip paths, masks, markers and
 filters, of the one referred to), or ``""`` when it has none.
 """
@@ -19,6 +20,7 @@ NOUNS = {
     "marker": ("marker", "markers"),
     "filter": ("filter", "filters"),
     "use": ("<use> of a missing element", "<use>s of missing elements"),
+    "invisible": ("shape with no fill or stroke", "shapes with no fill or stroke"),
 }
 
 #: Names shown per kind before "...".

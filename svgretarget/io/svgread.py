@@ -7,8 +7,9 @@ kept aside and copied to outputs). Styles cascade as in CSS: presentation attrib
 inherited from the root ``<svg>`` down. Lengths take CSS units and percentages (see
 :mod:`.units`). XML is parsed with defusedxml, plain or gzip-compressed (see :mod:`.xmlsafe`).
 
-Text, images, clip paths, masks, markers and filters are left out, and so is a ``<use>`` of a
-missing element; each drawing records what it left out (see :mod:`.leftout`).
+Text, images, clip paths, masks, markers and filters are left out, and so are a ``<use>`` of a
+missing element and a shape with neither fill nor stroke; each drawing records what it left out
+(see :mod:`.leftout`).
 
 The frame sources are in :mod:`.frames`, label matching in :mod:`.labels`, the value types in
 :mod:`.drawing` (all still importable from here).
@@ -349,6 +350,9 @@ class _Reader:
         """A path or basic shape, as one part (nothing when it is invisible or draws nothing)."""
         if style.get("visibility") in _HIDDEN:
             return
+        if _unpainted(style):  # drawn with neither fill nor stroke: nothing shows
+            self.leave("invisible", el)
+            return
         if tag == "path":
             d = el.get("d")
         else:
@@ -458,6 +462,16 @@ class _Outlines:
         (self.data, self.matrix, self.closable, self.where), self.value = state, None
 
 
+def _unpainted(style: dict) -> bool:
+    """Neither filled nor stroked: ``fill`` none (it defaults to black) and ``stroke`` none (its
+    default)."""
+    return (style.get("fill", "").strip().lower() in _NO_PAINT
+            and style.get("stroke", "none").strip().lower() in _NO_PAINT)
+
+
+_NO_PAINT = ("none", "transparent")
+
+
 def _is_layer(el) -> bool:
     return _local(el.tag) == "g" and el.get(f"{{{INKSCAPE_NS}}}groupmode") == "layer"
 
@@ -472,7 +486,7 @@ def _page(root) -> Page:
 
 
 def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = False,
-                deferred: bool = False) -> Document:
+                deferred: bool = False, empty_ok: bool = False) -> Document:
     """Read an SVG whose layers (or, without layers, top-level groups) are key poses or frames.
 
     Parameters
@@ -487,6 +501,8 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
     deferred : bool
         Parts as :class:`DeferredPart`: path data is sampled (and its errors raised) when the
         contours are first asked for.
+    empty_ok : bool
+        A layer with nothing drawable is a drawing of no parts, not an error (for inspection).
 
     Returns
     -------
@@ -502,7 +518,7 @@ def read_layers(path: str, include_hidden_layers: bool = True, tolerant: bool = 
         groups = [el for el in root if _local(el.tag) == "g"]
     if not groups:
         raise InputError(f"{path}: no layers or top-level groups: expected one per pose")
-    layers = [_layer(reader, g, i, tolerant) for i, g in enumerate(groups, start=1)]
+    layers = [_layer(reader, g, i, tolerant, empty_ok) for i, g in enumerate(groups, start=1)]
     return Document(path, _page(root), tuple(layers), leftout.merge(*(d.left_out for d in layers)))
 
 
@@ -511,7 +527,7 @@ def _said(left: list) -> str:
     return f" ({leftout.line(left)})" if left else ""
 
 
-def _layer(reader: "_Reader", g, i: int, tolerant: bool) -> Drawing:
+def _layer(reader: "_Reader", g, i: int, tolerant: bool, empty_ok: bool = False) -> Drawing:
     """One layer (or top-level group) as a drawing; with ``tolerant``, a failure becomes ``error``."""
     label = reader.label(g, f"layer-{i}")
     parts: list[Part] = []
@@ -520,7 +536,7 @@ def _layer(reader: "_Reader", g, i: int, tolerant: bool) -> Drawing:
         reader.guides = 0
         matrix, style, vp = reader.context()
         reader.collect(g, matrix, style, f"layer {label!r}", parts, 0, vp)
-        if not parts:
+        if not parts and not empty_ok:
             hint = " outside its guide sublayer: draw the pose in its other sublayer" if reader.guides else ""
             raise InputError(f"{reader.path}: layer {label!r} has no drawable paths{hint}{_said(reader.left)}")
     except InputError as exc:
@@ -530,9 +546,9 @@ def _layer(reader: "_Reader", g, i: int, tolerant: bool) -> Drawing:
     return Drawing(label, tuple(parts), reader.path, None, tuple(reader.left))
 
 
-def read_drawing(path: str, deferred: bool = False) -> tuple[Drawing, Page]:
+def read_drawing(path: str, deferred: bool = False, empty_ok: bool = False) -> tuple[Drawing, Page]:
     """Read a whole SVG file (plain or gzip-compressed) as one drawing (one frame), labelled by
-    its file name (``deferred``: see :func:`read_layers`)."""
+    its file name (``deferred``, ``empty_ok``: see :func:`read_layers`)."""
     root = _parse_xml(path)
     reader = _Reader(path, root, False)
     reader.deferred = deferred
@@ -542,7 +558,7 @@ def read_drawing(path: str, deferred: bool = False) -> tuple[Drawing, Page]:
     matrix, style, vp = reader.context()
     for child in root:
         reader.collect(child, matrix, style, f"file {os.path.basename(path)!r}", parts, 0, vp)
-    if not parts:
+    if not parts and not empty_ok:
         raise InputError(f"{path}: no drawable paths{_said(reader.left)}")
     return Drawing(label, tuple(parts), path, None, tuple(reader.left)), _page(root)
 

@@ -70,6 +70,25 @@ def gunzip(path: str, data: bytes) -> bytes:
     return b"".join(out)
 
 
+#: Leading bytes of files given where an SVG belongs, named in the error (images, video, ...).
+_MAGIC = ((b"GIF8", "a GIF image"), (b"\x89PNG", "a PNG image"), (b"\xff\xd8\xff", "a JPEG image"),
+          (b"%PDF", "a PDF document"), (b"PK\x03\x04", "a zip archive"), (b"\x1a\x45\xdf\xa3", "a WebM or MKV video"))
+_BOMS = (b"\xef\xbb\xbf", b"\xff\xfe", b"\xfe\xff")
+
+
+def check_text(path: str, head: bytes) -> None:
+    """Refuse data that is not XML text at all (an image, a video) with one line naming what it
+    looks like, before a parser calls it malformed XML."""
+    if head.startswith(_BOMS) or head.lstrip()[:1] == b"<":
+        return
+    what = next((name for magic, name in _MAGIC if head.startswith(magic)), None)
+    if what is None and head[4:8] == b"ftyp":
+        what = "an MP4 or MOV video"
+    if what is None and head[:4] == b"RIFF" and head[8:12] == b"WEBP":
+        what = "a WebP image"
+    raise InputError(f"{path}: not an SVG file ({what or 'it does not start with an XML tag'})")
+
+
 def svg_bytes(path: str) -> bytes:
     """The SVG text of a file, decompressed when it is gzip data (whatever its name)."""
     data = read_bytes(path)
@@ -77,6 +96,7 @@ def svg_bytes(path: str) -> bytes:
         data = gunzip(path, data)
         if not data.strip():
             raise InputError(f"{path}: the file is empty")
+    check_text(path, data[:64])
     return data
 
 
@@ -137,7 +157,10 @@ def iterparse(path: str):
     import defusedxml.ElementTree as ET
     from defusedxml import DefusedXmlException
 
-    source = _CappedGzip(path) if read_bytes(path, 2)[:2] == _GZIP_MAGIC else path
+    head = read_bytes(path, 64)
+    source = _CappedGzip(path) if head[:2] == _GZIP_MAGIC else path
+    if source is path:
+        check_text(path, head)
     try:
         it = ET.iterparse(source, events=("start", "end"), forbid_dtd=False, forbid_entities=True,
                           forbid_external=True)
