@@ -3,6 +3,7 @@ and the reader's handling of a key-pose file's guide and draw sublayers."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import shutil
 
@@ -41,6 +42,9 @@ def test_clip_job_runs(tmp_path, hop_module):
     pytest.importorskip("PIL")
     iio = pytest.importorskip("imageio.v3")
     pytest.importorskip("imageio_ffmpeg")
+    pytest.importorskip("skimage")  # the raster extra traces the GIF
+    if importlib.util.find_spec("resvg_py") is None and importlib.util.find_spec("cairosvg") is None:
+        pytest.skip("the clip's side_by_side.mp4 needs the render extra (resvg-py)")
     from svgretarget.config import load_job
     from svgretarget.pipeline import run
     from svgretarget.testing import scenario_error

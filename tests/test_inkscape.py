@@ -219,9 +219,18 @@ def test_script_as_a_filter_adds_the_retargeted_layer_and_replaces_it(installed,
 
 def test_script_as_a_filter_says_one_readable_error(installed, broken, tmp_path):
     res = _filter(installed, broken, tmp_path / "out.svg")
-    assert res.returncode != 0
+    assert res.returncode == 1  # not inkex's abort status, -5 (251)
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("svgretarget: no top-level layer labelled 'target keys'")
+
+
+def test_script_as_a_filter_says_when_the_document_is_not_xml(installed, tmp_path):
+    bad = tmp_path / "bad.svg"
+    bad.write_text("<svg><g>")
+    res = _filter(installed, str(bad), tmp_path / "out.svg")
+    assert res.returncode == 1 and "Traceback" not in res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"svgretarget: {bad}: not a well-formed SVG document ("), lines
 
 
 def test_script_says_when_its_python_is_gone(need, document, tmp_path):
