@@ -121,6 +121,27 @@ def test_batches_give_the_bytes_of_one_pass(hop):
     assert dict(batched.log).keys() == dict(whole.log).keys()
 
 
+@pytest.mark.parametrize("coretype", ["Haswell", "Sandybridge", "SkylakeX"])
+def test_batches_give_the_bytes_of_one_pass_with_each_openblas_kernel_set(coretype, root, tmp_path):
+    # OpenBLAS picks its kernels for the CPU when it loads: the test above, in a process forced
+    # to each set (with Haswell's, BLAS products of many frames once differed in the last bits)
+    import subprocess
+    import sys
+
+    env = {**os.environ, "OPENBLAS_CORETYPE": coretype}
+    probe = subprocess.run([sys.executable, "-c", "import numpy, threadpoolctl; a = numpy.ones((64, 64)); a @ a; "
+                            "print(*[i.get('architecture') for i in threadpoolctl.threadpool_info()])"],
+                           env=env, capture_output=True, text=True)
+    if probe.returncode != 0:  # SkylakeX's kernels need AVX-512: elsewhere an illegal instruction
+        pytest.skip(f"this CPU cannot run OpenBLAS's {coretype} kernels")
+    if coretype.lower() not in probe.stdout.lower():
+        pytest.skip(f"numpy's BLAS is not an OpenBLAS that takes OPENBLAS_CORETYPE ({probe.stdout.strip()})")
+    test = f"{os.path.relpath(__file__, root)}::test_batches_give_the_bytes_of_one_pass"
+    res = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"--basetemp={tmp_path}",
+                          test], cwd=root, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-2000:]
+
+
 def test_path_data_formatted_with_knots_that_changed_after_it_is_formatted_again(hop, monkeypatch):
     # a batch's path data is formatted where it was computed, from the knots planned so far; a
     # later batch that needs more knots makes it stale, and the frames are written as one pass

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import rowwise
 from .fourier import frequencies
 from .options import WeightOptions, bound
 from .qp import bound_system, solve_weights, within_bound
@@ -46,7 +47,7 @@ def _systems(x: np.ndarray, y: np.ndarray, bidx: np.ndarray, nb: int):
     k = x.shape[-2]
     if x.ndim == 2:
         g, design = _shared_design(x, bidx, nb)
-        return np.broadcast_to(g, (f, nb, k, k)), (y @ design).real.reshape(f, nb, k)
+        return np.broadcast_to(g, (f, nb, k, k)), rowwise.matmul(y, design, real=True).reshape(f, nb, k)
     a = np.empty((f, nb, k))
     g = np.empty((f, nb, k, k))
     for b in range(nb):
@@ -158,7 +159,7 @@ def solve_bands_affine(a: np.ndarray, maps: list, lower: float | None = None,
     same rows, little changed), it lets most rows end in one active-set round."""
 
     def solve(i, lin, p, q, g, system):
-        w = lin @ p + q
+        w = rowwise.matmul(lin, p) + q
         if lower is None:
             return w
         w = within_bound(g, lin, w, lower, solver, None if active is None else active[i], system)  # g shared
@@ -210,13 +211,13 @@ def shrink_bands(w: np.ndarray, a: np.ndarray, g: np.ndarray, energy: np.ndarray
         return w
     top = nb - 1
     wt = w[:, top]
-    rss = energy[:, top] - 2 * np.sum(a[:, top] * wt, -1) + np.sum((wt @ g[top]) * wt, -1)
+    rss = energy[:, top] - 2 * np.sum(a[:, top] * wt, -1) + np.sum(rowwise.matmul(wt, g[top]) * wt, -1)
     sigma2 = np.maximum(rss, 0.0) / max(1, equations - (k - 1))
     out = w.copy()
     prior = w[:, 0]
     for b in range(1, nb):
         d = w[:, b] - prior
-        gain = np.sum((d @ g[b]) * d, -1)
+        gain = np.sum(rowwise.matmul(d, g[b]) * d, -1)
         with np.errstate(divide="ignore", invalid="ignore"):
             keep = np.clip(1.0 - strength * sigma2 * (k - 1) / gain, 0.0, 1.0)
         keep = np.where(gain > 0, keep, 0.0)

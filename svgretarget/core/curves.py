@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import rowwise
 from .fourier import contour, frequencies
 
 #: Segment counts tried, in order (all even, so an out-and-back open path cuts at a knot).
@@ -50,7 +51,7 @@ def evaluate(a: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         coef = np.concatenate([coef, (nyq / 2)[..., None]], axis=-1)
         w = np.append(w, n / 2)
     e = np.exp(2j * np.pi * np.outer(w, u))  # (N', M)
-    return coef @ e, coef @ (2j * np.pi * w[:, None] * e)
+    return rowwise.matmul(coef, e), rowwise.matmul(coef, 2j * np.pi * w[:, None] * e)
 
 
 def hermite(a: np.ndarray, segments: int) -> np.ndarray:

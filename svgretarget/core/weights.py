@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import rowwise
 from .bands import (_shared_design, _solve_bands, _systems, band_index, band_maps, blend, default_band_edges,
                     shrink_bands, solve_bands_affine)
 from .fourier import best_shift, shift, shift_by, shift_phasors, truncate
@@ -296,19 +297,19 @@ def fit_weights(
         # least squares against the frame brought back to the keys' pose and parametrisation
         e = shift_phasors(m, n)  # for the shift back here, the local similarity and the model
         u = shift_by(vrr, e, back=True) / s[:, None, None]
-        a = (u.reshape(-1, parts * n) @ design).real.reshape(-1, nb, k)
+        a = rowwise.matmul(u.reshape(-1, parts * n), design, real=True).reshape(-1, nb, k)
         w = solve_bands_affine(a, maps, bound(opts, k), opts.solver, active) if maps else _solve_bands(
             g, a, opts, method, growth)
         if shrink:
             flat = u.reshape(-1, parts * n)
-            energy = (flat.real**2 + flat.imag**2) @ member
+            energy = rowwise.matmul(flat.real**2 + flat.imag**2, member)
             w = shrink_bands(w, a, g0, energy, int(2 * member[:, -1].sum()), shrink)
         if it == opts.iterations:
             break
         # section 3.1, one similarity for the frame: that of the blend held fixed, moved only
         # locally from the start's basin (a search over every shift could leave the basin the
         # sequence is to choose between)
-        b = (w.reshape(-1, nb * k) @ mix).reshape(-1, parts, n)
+        b = rowwise.matmul(w.reshape(-1, nb * k), mix).reshape(-1, parts, n)
         if parts == 1:
             s, m0 = local_similarity(vrr[:, 0], b[:, 0], m[:, 0], e[:, 0])
             m = m0[:, None]
