@@ -81,8 +81,10 @@ window() {
   exit 1
 }
 
-# Inkscape on the document; once its window is up, the shortcut opens the dialog.
-inkscape "$work/hop.svg" >"$work/inkscape.log" 2>&1 &
+# Inkscape on the document; once its window is up, the shortcut opens the dialog. Its own
+# application id: beside an Inkscape already open on this D-Bus session, a plain `inkscape` would
+# hand the document to that one and exit.
+inkscape --app-id-tag="svgretarget_screenshot_$$" "$work/hop.svg" >"$work/inkscape.log" 2>&1 &
 inkscape_pid=$!
 main=$(window ' - Inkscape$' "Inkscape window")
 sleep 2  # let it finish loading the document

@@ -11,6 +11,7 @@ import shutil
 import subprocess
 import sys
 import time
+import uuid
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -224,6 +225,19 @@ def test_script_as_a_filter_says_one_readable_error(installed, broken, tmp_path)
     assert len(lines) == 1 and lines[0].startswith("svgretarget: no top-level layer labelled 'target keys'")
 
 
+def test_script_as_a_filter_keeps_its_error_beside_another_headless_inkscape(installed, broken, tmp_path):
+    # a headless Inkscape in the same process group (another test run from the same shell) is not
+    # the one running the script: the message stays on the script's own stderr
+    other = subprocess.Popen(["inkscape", "-c", "import sys; sys.stdin.read()", "--batch-process"],
+                             executable=SYSTEM_PYTHON, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        res = _filter(installed, broken, tmp_path / "out.svg")
+    finally:
+        _, other_err = other.communicate(b"", timeout=60)
+    assert res.returncode != 0 and "no top-level layer labelled 'target keys'" in res.stderr
+    assert other_err == b""
+
+
 def test_script_says_when_its_python_is_gone(need, document, tmp_path):
     _system_inkex(need)
     inkscape.install(str(tmp_path / "extensions"), python=str(tmp_path / "gone" / "python"))
@@ -242,15 +256,31 @@ def headless(need, installed):
     return installed
 
 
-def run_inkscape(profile, doc, out, timeout=120):
-    """The effect's headless form; ``(completed process, seconds)``. A hang fails on the timeout
-    (an effect writing to stderr opens a modal dialog there)."""
+def run_inkscape(profile, doc, out, timeout=120, wrap=()):
+    """The effect's headless form (after the command ``wrap``); ``(completed process, seconds)``.
+    A hang fails on the timeout (an effect writing to stderr opens a modal dialog there). Each run
+    has its own application id: on one D-Bus session, ``inkscape -g`` otherwise hands its work to
+    the Inkscape already running there."""
     t0 = time.perf_counter()
-    res = subprocess.run(["xvfb-run", "-a", "inkscape", "-g", "--batch-process",
+    res = subprocess.run([*wrap, "xvfb-run", "-a", "inkscape", "-g", f"--app-id-tag=svgretarget_{uuid.uuid4().hex}",
+                          "--batch-process",
                           f"--actions={inkscape.EFFECT_ID}.noprefs;export-filename:{out};export-do", doc],
                          capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL,
                          env={**os.environ, "INKSCAPE_PROFILE_DIR": str(profile)})
     return res, time.perf_counter() - t0
+
+
+#: Takes Inkscape's own application id on the session bus, as a running Inkscape does, then runs
+#: the command it is given (a private bus: ``dbus-run-session -- python3 -c OWNER command...``).
+OWNER = """
+import subprocess, sys
+from gi.repository import Gio, GLib
+bus = Gio.bus_get_sync(Gio.BusType.SESSION, None)
+got = bus.call_sync("org.freedesktop.DBus", "/org/freedesktop/DBus", "org.freedesktop.DBus", "RequestName",
+                    GLib.Variant("(su)", ("org.inkscape.Inkscape", 4)), None, Gio.DBusCallFlags.NONE, -1, None)
+assert got.unpack() == (1,), got
+sys.exit(subprocess.run(sys.argv[1:]).returncode)
+"""
 
 
 def test_inkscape_runs_the_effect_headless_and_a_second_run_replaces_the_layer(headless, document, tmp_path,
@@ -272,3 +302,17 @@ def test_inkscape_headless_with_a_broken_document_says_why_and_does_not_hang(hea
     assert "svgretarget: no top-level layer labelled 'target keys'" in res.stderr
     assert "Traceback" not in res.stderr
     assert retargeted(out)[0] == []  # the document is left as it was
+
+
+def test_inkscape_headless_beside_another_inkscape_on_the_session_bus_does_its_own_work(headless, document,
+                                                                                        tmp_path, need):
+    # a desktop's Inkscape (or another test run's) holds org.inkscape.Inkscape: an inkscape -g
+    # without an id of its own fails to register there ("Object does not exist"), writing nothing
+    need("dbus-run-session (dbus-daemon)", shutil.which("dbus-run-session"))
+    if subprocess.run([SYSTEM_PYTHON, "-c", "from gi.repository import Gio"], capture_output=True).returncode:
+        need("the system python3's GObject bindings (python3-gi)", None)
+    out = tmp_path / "out.svg"
+    res, _ = run_inkscape(headless, document, out, wrap=("dbus-run-session", "--", SYSTEM_PYTHON, "-c", OWNER))
+    assert res.returncode == 0, res.stderr
+    found, _ = retargeted(out)
+    assert len(found) == 1 and len(list(found[0])) == 24

@@ -28,10 +28,13 @@ NS = "urn:svgretarget:1"
 def _batch_inkscape():
     """The pid of the headless Inkscape (``--batch-process``) that runs this script, or None.
 
-    Inkscape starts effects in its own process group; its command line says whether it runs
-    headless (no environment variable does)."""
+    Inkscape starts effects in its own process group (through an intermediate process: the
+    parent is init) and reads their stderr through a pipe; its command line says whether it runs
+    headless (no environment variable does). Of the Inkscapes in the group, the one holding that
+    pipe: two headless runs started from one shell share the group."""
     try:
         group = os.getpgrp()
+        pipe = f"pipe:[{os.fstat(2).st_ino}]"
         pids = [int(d) for d in os.listdir("/proc") if d.isdigit()]
     except (OSError, AttributeError):
         return None
@@ -41,10 +44,12 @@ def _batch_inkscape():
                 continue
             with open(f"/proc/{pid}/cmdline", "rb") as fh:
                 argv = fh.read().split(b"\0")
+            if not (argv and os.path.basename(argv[0]).startswith(b"inkscape") and b"--batch-process" in argv):
+                continue
+            if any(os.readlink(f"/proc/{pid}/fd/{fd}") == pipe for fd in os.listdir(f"/proc/{pid}/fd")):
+                return pid
         except OSError:
             continue
-        if argv and os.path.basename(argv[0]).startswith(b"inkscape") and b"--batch-process" in argv:
-            return pid
     return None
 
 
