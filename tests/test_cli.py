@@ -2,6 +2,7 @@ import os
 import shutil
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from svgretarget.cli import app
@@ -38,6 +39,7 @@ def test_run_shipped_example_matches_ground_truth(hop, hop_module):
     assert 'dur="2s"' in anim  # 24 frames at 12 fps
 
 
+@pytest.mark.same_bytes
 def test_same_job_same_bytes(hop):
     assert runner.invoke(app, ["run", "-q", str(hop / "job.yaml")]).exit_code == 0
     first = {p: (hop / "out" / "frames" / p).read_bytes() for p in os.listdir(hop / "out" / "frames")}
@@ -125,6 +127,7 @@ def test_key_count_mismatch(hop, tmp_path):
     assert "target_keys.svg has 2" in res.output
 
 
+@pytest.mark.same_bytes
 def test_capture_then_apply_gives_the_same_bytes_as_run(hop, tmp_path):
     assert runner.invoke(app, ["run", "-q", str(hop / "job.yaml")]).exit_code == 0
     res = runner.invoke(app, ["capture", str(hop / "job.yaml"), "-o", str(tmp_path / "m.json")])
@@ -188,6 +191,7 @@ def test_apply_checks_key_count(hop, tmp_path):
     assert res.exit_code == 1 and "key count mismatch" in res.output and "3 key poses" in res.output
 
 
+@pytest.mark.same_bytes
 def test_workers_give_the_same_bytes(hop, tmp_path):
     # enough frames for several chunks: the hop frames four times over
     text = (hop / "source_frames.svg").read_text()

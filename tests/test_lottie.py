@@ -85,6 +85,7 @@ def test_lottie_loads_with_the_lottie_importer_and_draws_the_frame_files_curves(
             assert np.allclose(np.array(got), np.array(want[0]), atol=1e-9)
 
 
+@pytest.mark.same_bytes
 def test_same_job_same_lottie_bytes_and_the_manifest_protects_it(hop):
     job = _with_lottie(hop / "job.yaml")
     assert runner.invoke(app, ["run", "-q", str(job)]).exit_code == 0

@@ -104,6 +104,7 @@ def _tree(folder):
             for d, _, files in os.walk(folder) for f in files if not f.startswith(".svgretarget-manifest")}
 
 
+@pytest.mark.same_bytes
 def test_batches_give_the_bytes_of_one_pass(hop):
     # 288 frames: batches of 128 (three, the last short) against every stage on the whole job
     from svgretarget.pipeline import Job, run_from
@@ -142,6 +143,7 @@ def test_batches_give_the_bytes_of_one_pass_with_each_openblas_kernel_set(corety
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-2000:]
 
 
+@pytest.mark.same_bytes
 def test_path_data_formatted_with_knots_that_changed_after_it_is_formatted_again(hop, monkeypatch):
     # a batch's path data is formatted where it was computed, from the knots planned so far; a
     # later batch that needs more knots makes it stale, and the frames are written as one pass
@@ -198,6 +200,7 @@ def test_no_usable_frame_in_any_batch_is_an_error(hop):
     assert not (hop / "out").exists()
 
 
+@pytest.mark.same_bytes
 def test_workers_spread_batches_with_the_same_bytes(hop):
     from svgretarget.pipeline import Job, run_from
 
@@ -315,6 +318,7 @@ def test_a_third_party_sink_gets_batches_and_a_whole_stage_gets_every_frame(hop)
     assert job.frame_numbers == numbers
 
 
+@pytest.mark.same_bytes
 def test_a_long_motion_applied_in_batches_gives_the_bytes_of_the_run(hop):
     from svgretarget.api import apply
     from svgretarget.config import OutputSpec

@@ -11,6 +11,7 @@ def _draw(shape, complex_):
     return x + 1j * RNG.standard_normal(shape) if complex_ else x
 
 
+@pytest.mark.same_bytes
 @pytest.mark.parametrize("ca, cb", [(False, False), (False, True), (True, False), (True, True)])
 @pytest.mark.parametrize("real", [False, True])
 def test_each_row_has_the_same_bits_however_many_rows_share_the_product(ca, cb, real):
