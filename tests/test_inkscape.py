@@ -8,6 +8,7 @@ The Inkscape tests need inkscape, xvfb-run and the system python3's lxml and css
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -262,12 +263,17 @@ def run_inkscape(profile, doc, out, timeout=120, wrap=()):
     has its own application id: on one D-Bus session, ``inkscape -g`` otherwise hands its work to
     the Inkscape already running there."""
     t0 = time.perf_counter()
-    res = subprocess.run([*wrap, "xvfb-run", "-a", "inkscape", "-g", f"--app-id-tag=svgretarget_{uuid.uuid4().hex}",
-                          "--batch-process",
-                          f"--actions={inkscape.EFFECT_ID}.noprefs;export-filename:{out};export-do", doc],
-                         capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL,
-                         env={**os.environ, "INKSCAPE_PROFILE_DIR": str(profile)})
-    return res, time.perf_counter() - t0
+    args = [*wrap, "xvfb-run", "-a", "inkscape", "-g", f"--app-id-tag=svgretarget_{uuid.uuid4().hex}", "--batch-process",
+            f"--actions={inkscape.EFFECT_ID}.noprefs;export-filename:{out};export-do", doc]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL,
+                            env={**os.environ, "INKSCAPE_PROFILE_DIR": str(profile)}, start_new_session=True)
+    try:
+        stdout, stderr = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)  # Inkscape and Xvfb too, not xvfb-run alone
+        proc.communicate()
+        raise
+    return subprocess.CompletedProcess(args, proc.returncode, stdout, stderr), time.perf_counter() - t0
 
 
 #: Takes Inkscape's own application id on the session bus, as a running Inkscape does, then runs
