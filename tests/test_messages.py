@@ -102,11 +102,11 @@ def test_ctrl_c_while_writing_says_what_was_kept(hop, monkeypatch):
 
     calls = []
 
-    def stop_after_three(path, text):
+    def stop_after_three(path, text, seal=False):
         if len(calls) == 3:
             raise KeyboardInterrupt
         calls.append(path)
-        return real(path, text)
+        return real(path, text, seal)
 
     real = write.atomic_write
     monkeypatch.setattr(write, "atomic_write", stop_after_three)
