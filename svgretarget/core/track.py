@@ -298,16 +298,24 @@ def choose(error: np.ndarray, scale: np.ndarray, weights: np.ndarray, opts: Trac
     """
     if opts is None:
         pick = np.argmin(np.where(np.isfinite(error), error, np.inf), axis=1)
-        unary = unary_costs(error, scale, TrackOptions(upright=0.0, key=0.0))
-        return pick, margins(unary, np.zeros((max(error.shape[0] - 1, 0),) + error.shape[1:] * 2), pick, scale)
+        return pick, _frame_margins(unary_costs(error, scale, TrackOptions(upright=0.0, key=0.0)), pick, scale)
     unary = unary_costs(error, scale, opts, key_turn)
     if opts.smoothness <= 0 or error.shape[0] < 2:  # independent poses: the upright pull still breaks ties
         pick = np.argmin(unary, axis=1)
-        trans = np.zeros((max(error.shape[0] - 1, 0), error.shape[1], error.shape[1]))
-    else:
-        trans = transition_costs(scale, weights, opts, near)
-        pick = viterbi(unary, trans)
+        return pick, _frame_margins(unary, pick, scale)
+    trans = transition_costs(scale, weights, opts, near)
+    pick = viterbi(unary, trans)
     return pick, margins(unary, trans, pick, scale)
+
+
+def _frame_margins(unary: np.ndarray, pick: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """:func:`margins` of frames chosen each on its own (no transitions): a frame's best rival
+    reading's cost less its chosen one's."""
+    rows = np.arange(unary.shape[0])
+    rival = np.abs(np.angle(scale / scale[rows, pick][:, None])) > RIVAL
+    with np.errstate(invalid="ignore"):
+        out = np.min(np.where(rival, unary, np.inf), axis=1) - unary[rows, pick]
+    return np.where(np.isfinite(out), out, np.inf)
 
 
 #: A frame whose chosen reading is ahead of its best rival by less than this (``log`` of an error

@@ -362,7 +362,8 @@ def fit_weights(
     err = err.reshape(f, starts)
     # one start per frame: along the sequence (Viterbi, see core.track), or each frame's best
     tracked = opts.track is not None and opts.track.smoothness > 0 and f > 1
-    near = neighbours(v[:, 0], opts.track) if tracked else None
+    # one hypothesis a frame (a refit from a chosen basin) leaves nothing to choose along the sequence
+    near = neighbours(v[:, 0], opts.track) if tracked and starts > 1 else None
     hyps = (err, s.reshape(f, starts), w.reshape((f, starts) + w.shape[1:]), m.reshape((f, starts) + m.shape[1:]),
             t.reshape(f, starts))
     if near is not None and _independent_poses(hyps[0], hyps[1], near, opts.track, match_turn):

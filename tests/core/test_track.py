@@ -212,7 +212,7 @@ def quarter_turn_keys(frames=20, seed=0):
 def test_two_keys_a_quarter_turn_apart_read_in_the_keys_orientation(stage, seed):
     keys, frames, rot, mix = quarter_turn_keys(seed=seed)
     # a target with an eye near the top right: read turned a quarter, it would sit on the side
-    body = [_ellipse(64, 34) ** 1, _ellipse(34, 64)]
+    body = [_ellipse(64, 34), _ellipse(34, 64)]
     eye = [45 - 15j + 6 * np.exp(2j * np.pi * np.arange(64) / 64), 18 - 50j + 6 * np.exp(2j * np.pi * np.arange(64) / 64)]
     tgt = [[b, e] for b, e in zip(body, eye)]
     job = capture_retarget(keys, frames, tgt, stages=("sample", "register", "fourier", stage, "retarget"))
@@ -271,3 +271,17 @@ def test_a_five_limbed_body_does_not_jump_between_its_symmetries(seed):
     assert steps.max() < 20 * DEG, np.degrees(steps).round(0)  # the source turns under 7 deg a frame
     off = np.abs(np.angle(job.fit.scale[:, 0] * np.exp(-1j * rot)))
     assert off.max() < 30 * DEG, np.degrees(off).round(0)
+
+
+def test_margins_of_frames_on_their_own_are_the_min_marginals_without_transitions():
+    from svgretarget.core.track import _frame_margins, margins
+
+    rng = np.random.default_rng(5)
+    unary = rng.uniform(0, 3, (30, 5))
+    unary[rng.random(unary.shape) < 0.2] = np.inf
+    scale = np.exp(1j * rng.uniform(-3, 3, (30, 5)))
+    pick = np.argmin(unary, axis=1)
+    full = margins(unary, np.zeros((29, 5, 5)), pick, scale)
+    alone = _frame_margins(unary, pick, scale)
+    assert np.array_equal(np.isinf(full), np.isinf(alone))
+    assert np.allclose(full[np.isfinite(full)], alone[np.isfinite(alone)], atol=1e-12)
