@@ -141,6 +141,7 @@ def test_readme_clip_workflow_writes_over_the_shipped_key_poses(tmp_path, monkey
     # copy (no manifest); the search is stood in for by its result, frames 8, 12, 23 (bench/keys
     # and tests/test_keys.py test the search): the file written is the shipped one, byte for byte
     pytest.importorskip("PIL")
+    pytest.importorskip("skimage")  # the raster extra traces the GIF
     from svgretarget import keys as kp
     from svgretarget.io.frames import open_frames
     from svgretarget.stages.trace import TraceConfig, TracedFrames
@@ -224,6 +225,9 @@ def _pjob(hop, **output):
 
 
 def test_every_output_kind_is_planned(hop):
+    # video and PNG outputs are refused at planning without the render extra
+    for module in ("resvg_py", "PIL", "imageio", "imageio_ffmpeg"):
+        pytest.importorskip(module)
     from svgretarget.output_kinds import planned_paths
 
     pjob = _pjob(hop, frames="o/f", png="o/p", animation="o/a.svg", layered="o/l.svg", lottie="o/l.json",
